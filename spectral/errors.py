@@ -1,0 +1,27 @@
+"""User-facing errors.
+
+A :class:`UserError` is a mistake in the user's input (a scene file, a command-line value, a
+mesh). The CLI prints its message as one line on stderr and exits with status 2; it never
+shows a traceback for one.
+"""
+
+from __future__ import annotations
+
+
+class UserError(Exception):
+    """A user's mistake: one line naming the file, the field and the value."""
+
+    def __init__(self, message: str, *, source: str | None = None, field: str | None = None):
+        self.source = source
+        self.field = field
+        parts = [p for p in (source, field) if p]
+        prefix = ": ".join(parts)
+        super().__init__(f"{prefix}: {message}" if prefix else message)
+
+
+class SceneError(UserError):
+    """An invalid scene description."""
+
+
+class CheckpointError(UserError):
+    """A checkpoint that cannot be trusted (cut short, corrupted, from another scene)."""
