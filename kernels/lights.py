@@ -1,0 +1,88 @@
+"""Light sampling for direct illumination at a surface point.
+
+Each sample returns the direction towards the light ``l``, the distance to it, and the
+light's "I" of eq. (2) at the point as a spectrum over the four wavelengths: what multiplies
+Kd·cos θ and Ks·cos^p α. Point and spot lights give I·S(λ)·falloff (radiant intensity;
+falloff 1/d² by default, eq. (5)'s 1/(R + k) as an option); a directional light gives its
+irradiance; area lights give L·cos θ_l·A/d² per sample (one sample of N, divided by N), so a
+surface with kd = ρ/π has the Lambertian radiance ρ·E/π.
+"""
+
+import warp as wp
+
+from kernels.shading import light_falloff
+from kernels.spectra import spectrum4
+from kernels.structs import (LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_RECT, LIGHT_SPHERE,
+                             LIGHT_SPOT, LightK, SceneK)
+
+
+@wp.func
+def spot_factor(L: LightK, l: wp.vec3) -> float:
+    """Full inside the inner cone, smooth (Hermite) to zero at the outer cone."""
+    c = wp.dot(-l, L.direction)
+    if c <= L.cos_outer:
+        return 0.0
+    if c >= L.cos_inner:
+        return 1.0
+    x = (c - L.cos_outer) / wp.max(L.cos_inner - L.cos_outer, 1.0e-9)
+    return x * x * (3.0 - 2.0 * x)
+
+
+@wp.func
+def stratum(k: int, n: int, u1: float, u2: float) -> wp.vec2:
+    """The k-th of n jittered strata of the unit square (m × m with m = ceil(√n))."""
+    m = int(wp.ceil(wp.sqrt(float(n))))
+    return wp.vec2((float(k % m) + u1) / float(m), (float((k / m) % m) + u2) / float(m))
+
+
+@wp.func
+def sample_light(sc: SceneK, L: LightK, p: wp.vec3, eye_dist: float, k: int, u1: float,
+                 u2: float, lam: wp.vec4):
+    """Sample k of light L seen from p: (l, dist, I(λ)); I = 0 when nothing arrives."""
+    S = spectrum4(sc.spectra, L.spectrum, lam) * L.scale
+    if L.kind == LIGHT_DIRECTIONAL:
+        f = float(1.0)  # no distance to the sun; eq. (5) still divides by R + k
+        if sc.atten_mode == 2:
+            f = light_falloff(sc.atten_mode, 0.0, eye_dist, sc.eq5_k)
+        return -L.direction, 1.0e30, S * f
+    if L.kind == LIGHT_POINT or L.kind == LIGHT_SPOT:
+        to = L.position - p
+        dist = wp.length(to)
+        l = to / wp.max(dist, 1.0e-12)
+        f = light_falloff(sc.atten_mode, dist, eye_dist, sc.eq5_k)
+        if L.kind == LIGHT_SPOT:
+            f = f * spot_factor(L, l)
+        return l, dist, S * f
+    q = wp.vec3(0.0)
+    nl = wp.vec3(0.0)
+    area = float(0.0)
+    st = stratum(k, L.samples, u1, u2)
+    if L.kind == LIGHT_RECT:
+        q = L.position + st[0] * L.u + st[1] * L.v
+        c = wp.cross(L.u, L.v)
+        area = wp.length(c)
+        nl = c / wp.max(area, 1.0e-20)
+    else:
+        z = 1.0 - 2.0 * st[0]
+        r = wp.sqrt(wp.max(0.0, 1.0 - z * z))
+        phi = 2.0 * wp.pi * st[1]
+        nl = wp.vec3(r * wp.cos(phi), z, r * wp.sin(phi))
+        q = L.position + L.radius * nl
+        area = 4.0 * wp.pi * L.radius * L.radius
+    to = q - p
+    dist = wp.length(to)
+    l = to / wp.max(dist, 1.0e-12)
+    cos_l = -wp.dot(l, nl)
+    if cos_l <= 0.0:
+        return l, dist, wp.vec4(0.0)
+    g = cos_l * area / (wp.max(dist * dist, 1.0e-12) * float(L.samples))
+    return l, dist, S * g
+
+
+@wp.func
+def light_samples(L: LightK) -> int:
+    if L.kind == LIGHT_RECT or L.kind == LIGHT_SPHERE:
+        return L.samples
+    if L.kind == LIGHT_DIRECTIONAL or L.kind == LIGHT_POINT or L.kind == LIGHT_SPOT:
+        return 1
+    return 0  # beams light nothing directly: forward tracing carries them

@@ -1,0 +1,251 @@
+"""Scene queries shared by every integrator: closest hit, shadow transmittance, surface
+colour, indices of refraction of the media on both sides of an interface.
+"""
+
+import warp as wp
+
+from kernels.geometry import (SurfHit, hit_box, hit_lens, hit_plane, hit_prism, hit_sphere,
+                              no_hit)
+from kernels.optics import ior_at
+from kernels.spectra import spectrum4
+from kernels.structs import (SHAPE_BOX, SHAPE_LENS, SHAPE_PLANE, SHAPE_PRISM, SHAPE_SPHERE,
+                             TEX_CHECKER, TEX_IMAGE, MaterialK, SceneK, ShapeK)
+
+MAX_MEDIA = wp.constant(4)
+MAX_SHADOW_CROSSINGS = wp.constant(16)
+
+
+@wp.struct
+class Hit:
+    found: int
+    t: float
+    p: wp.vec3
+    ng: wp.vec3          # outward geometric normal
+    ns: wp.vec3          # outward shading normal
+    uv: wp.vec2
+    material: int
+    closed: int
+    light: int
+
+
+@wp.func
+def intersect_shape(s: ShapeK, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float) -> SurfHit:
+    """Transform the ray into the shape's frame (rotation, uniform scale), intersect, and
+    bring t and the normal back to world space."""
+    rt = wp.transpose(s.rot)
+    inv = 1.0 / s.scale
+    ol = rt * (o - s.center) * inv
+    dl = rt * d
+    lmin = tmin * inv
+    lmax = tmax * inv
+    h = no_hit()
+    if s.kind == SHAPE_SPHERE:
+        h = hit_sphere(ol, dl, s.a[0], lmin, lmax)
+    elif s.kind == SHAPE_PLANE:
+        h = hit_plane(ol, dl, s.a[0], s.a[1], s.a[2], lmin, lmax)
+    elif s.kind == SHAPE_BOX:
+        h = hit_box(ol, dl, s.a, lmin, lmax)
+    elif s.kind == SHAPE_PRISM:
+        h = hit_prism(ol, dl, s.a[0], s.a[1], s.a[2], lmin, lmax)
+    elif s.kind == SHAPE_LENS:
+        h = hit_lens(ol, dl, s.a[0], s.a[1], s.a[2], s.b[0], lmin, lmax)
+    if h.t > 0.0:
+        h.t = h.t * s.scale
+        h.n = wp.normalize(s.rot * h.n)
+    return h
+
+
+@wp.func
+def mesh_hit(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float, best: Hit) -> Hit:
+    q = wp.mesh_query_ray(sc.mesh, o, d, tmax)
+    if not q.result or q.t <= 0.0:
+        return best
+    h = best
+    f = q.face
+    i0 = sc.mesh_idx[3 * f]
+    i1 = sc.mesh_idx[3 * f + 1]
+    i2 = sc.mesh_idx[3 * f + 2]
+    w = 1.0 - q.u - q.v
+    h.found = 1
+    h.t = q.t
+    h.p = o + q.t * d
+    h.ng = wp.normalize(q.normal)
+    h.ns = h.ng
+    if (sc.face_flags[f] & 1) != 0:
+        ns = q.u * sc.mesh_vn[i0] + q.v * sc.mesh_vn[i1] + w * sc.mesh_vn[i2]
+        if wp.length(ns) > 0.0:
+            h.ns = wp.normalize(ns)
+    h.uv = q.u * sc.mesh_uv[i0] + q.v * sc.mesh_uv[i1] + w * sc.mesh_uv[i2]
+    h.material = sc.face_mat[f]
+    h.closed = (sc.face_flags[f] >> 1) & 1
+    h.light = -1
+    return h
+
+
+@wp.func
+def intersect_scene(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float) -> Hit:
+    """The closest hit along o + t·d, 0 < t < tmax."""
+    best = Hit()
+    best.found = 0
+    best.t = tmax
+    for i in range(sc.n_shapes):
+        s = sc.shapes[i]
+        h = intersect_shape(s, o, d, 0.0, best.t)
+        if h.t > 0.0 and h.t < best.t:
+            best.found = 1
+            best.t = h.t
+            best.ng = h.n
+            best.ns = h.n
+            best.uv = h.uv
+            best.material = s.material
+            best.closed = s.closed
+            best.light = s.light
+    if sc.has_mesh != 0:
+        best = mesh_hit(sc, o, d, best.t, best)
+    if best.found != 0:
+        best.p = o + best.t * d
+    return best
+
+
+@wp.func
+def offset_point(p: wp.vec3, n: wp.vec3, eps: float) -> wp.vec3:
+    """Move p off the surface along n (on the side n points to), scaled with |p|."""
+    m = wp.max(wp.max(wp.abs(p[0]), wp.abs(p[1])), wp.abs(p[2]))
+    return p + n * (eps * (1.0 + m))
+
+
+@wp.func
+def shadow_transmittance(sc: SceneK, o: wp.vec3, d: wp.vec3, dist: float) -> float:
+    """1 if nothing blocks o → o + dist·d; with the option lifted, transparent surfaces pass
+    light attenuated by Kt each (unrefracted, restriction 5 of the text)."""
+    T = float(1.0)
+    start = o
+    remaining = dist
+    for k in range(MAX_SHADOW_CROSSINGS):
+        h = intersect_scene(sc, start, d, remaining)
+        if h.found == 0:
+            return T
+        if h.light >= 0:
+            return T  # the light's own surface is not an occluder
+        m = sc.materials[h.material]
+        if sc.shadow_transparent == 0 or m.kt <= 0.0:
+            return 0.0
+        T = T * m.kt
+        side = h.ng  # continue on the far side of the surface
+        if wp.dot(d, h.ng) < 0.0:
+            side = -h.ng
+        start = offset_point(h.p, side, sc.ray_eps)
+        remaining = remaining - h.t
+        if T < sc.min_contrib:
+            return 0.0
+    return 0.0
+
+
+@wp.func
+def image_rgb(sc: SceneK, img: int, u: float, v: float) -> wp.vec3:
+    """Bilinear lookup, wrapping, v = 0 at the top row."""
+    info = sc.tex_info[img]
+    w = info[0]
+    hgt = info[1]
+    x = (u - wp.floor(u)) * float(w) - 0.5
+    y = (v - wp.floor(v)) * float(hgt) - 0.5
+    x0 = int(wp.floor(x))
+    y0 = int(wp.floor(y))
+    fx = x - float(x0)
+    fy = y - float(y0)
+    xa = (x0 % w + w) % w
+    xb = (xa + 1) % w
+    ya = (y0 % hgt + hgt) % hgt
+    yb = (ya + 1) % hgt
+    c00 = sc.tex_rgb[info[2] + ya * w + xa]
+    c10 = sc.tex_rgb[info[2] + ya * w + xb]
+    c01 = sc.tex_rgb[info[2] + yb * w + xa]
+    c11 = sc.tex_rgb[info[2] + yb * w + xb]
+    return (c00 * (1.0 - fx) + c10 * fx) * (1.0 - fy) + (c01 * (1.0 - fx) + c11 * fx) * fy
+
+
+@wp.func
+def rgb_spectrum(sc: SceneK, rgb: wp.vec3, lam: wp.vec4) -> wp.vec4:
+    """Linear sRGB → reflectance by the Mallett–Yuksel 2019 basis (linear in rgb)."""
+    return rgb[0] * spectrum4(sc.spectra, sc.basis_r, lam) \
+        + rgb[1] * spectrum4(sc.spectra, sc.basis_g, lam) \
+        + rgb[2] * spectrum4(sc.spectra, sc.basis_b, lam)
+
+
+@wp.func
+def surface_colour(sc: SceneK, m: MaterialK, uv: wp.vec2, lam: wp.vec4) -> wp.vec4:
+    """C(λ) of eq. (11): the material colour, or its texture at uv."""
+    if m.tex_kind == TEX_CHECKER:
+        cu = int(wp.floor(uv[0] / m.tex_scale))
+        cv = int(wp.floor(uv[1] / m.tex_scale))
+        if ((cu + cv) % 2 + 2) % 2 == 0:
+            return spectrum4(sc.spectra, m.tex_a, lam)
+        return spectrum4(sc.spectra, m.tex_b, lam)
+    if m.tex_kind == TEX_IMAGE:
+        rgb = image_rgb(sc, m.tex_image, uv[0] * m.tex_su, uv[1] * m.tex_sv)
+        return rgb_spectrum(sc, rgb, lam)
+    return spectrum4(sc.spectra, m.colour, lam)
+
+
+@wp.func
+def material_ior4(sc: SceneK, mat: int, lam: wp.vec4) -> wp.vec4:
+    """n(λ) of a medium; −1 is the vacuum around everything. Without dispersion every
+    wavelength sees n at the d line (587.56 nm)."""
+    if mat < 0:
+        return wp.vec4(1.0)
+    m = sc.materials[mat]
+    if sc.dispersion == 0:
+        return wp.vec4(ior_at(m.ior_kind, m.ior_a, m.ior_b, 587.5618))
+    return wp.vec4(ior_at(m.ior_kind, m.ior_a, m.ior_b, lam[0]),
+                   ior_at(m.ior_kind, m.ior_a, m.ior_b, lam[1]),
+                   ior_at(m.ior_kind, m.ior_a, m.ior_b, lam[2]),
+                   ior_at(m.ior_kind, m.ior_a, m.ior_b, lam[3]))
+
+
+@wp.func
+def medium_top(media: wp.vec4i, count: int) -> int:
+    if count <= 0:
+        return -1
+    return media[count - 1]
+
+
+@wp.func
+def medium_push(media: wp.vec4i, count: int, mat: int):
+    out = media
+    if count < MAX_MEDIA:
+        out[count] = mat
+        return out, count + 1
+    return out, count
+
+
+@wp.func
+def medium_remove(media: wp.vec4i, count: int, mat: int):
+    """Remove the innermost entry of ``mat`` (leaving a solid); unchanged if absent."""
+    out = media
+    for j in range(MAX_MEDIA):
+        i = count - 1 - j
+        if i >= 0 and out[i] == mat:
+            for k in range(MAX_MEDIA - 1):
+                if k >= i and k + 1 < count:
+                    out[k] = out[k + 1]
+            return out, count - 1
+    return out, count
+
+
+@wp.func
+def absorption4(sc: SceneK, mat: int, lam: wp.vec4, dist: float) -> wp.vec4:
+    """Beer–Lambert transmittance exp(−σ(λ)·d) through a medium."""
+    if mat < 0:
+        return wp.vec4(1.0)
+    m = sc.materials[mat]
+    if m.absorb < 0:
+        return wp.vec4(1.0)
+    s = spectrum4(sc.spectra, m.absorb, lam)
+    return wp.vec4(wp.exp(-s[0] * dist), wp.exp(-s[1] * dist), wp.exp(-s[2] * dist),
+                   wp.exp(-s[3] * dist))
+
+
+@wp.func
+def max4(v: wp.vec4) -> float:
+    return wp.max(wp.max(v[0], v[1]), wp.max(v[2], v[3]))
+

@@ -1,0 +1,85 @@
+"""Spectra on the project's grid (360–830 nm, 1 nm) and the sampling of wavelengths.
+
+A spectrum is a row of a table uploaded by the host; row −1 stands for the constant 1.
+Wavelengths follow the eye's sensitivity: p(λ) ∝ 1/cosh²(0.0072(λ − 538)) on [360, 830]
+(Radziszewski et al. 2009, as pbrt-v4's SampleVisibleWavelengths), hero wavelength plus
+companions evenly rotated in the sampling domain (Wilkie et al. 2014).
+"""
+
+import warp as wp
+
+LAMBDA_MIN = wp.constant(360.0)
+LAMBDA_MAX = wp.constant(830.0)
+N_LAMBDA = wp.constant(471)
+N_HERO = wp.constant(4)
+
+
+@wp.func
+def spectrum_at(table: wp.array2d(dtype=float), row: int, lam: float) -> float:
+    """Linear interpolation of row ``row`` at λ nm; row < 0 is the constant 1."""
+    if row < 0:
+        return 1.0
+    x = wp.clamp(lam - LAMBDA_MIN, 0.0, float(N_LAMBDA - 1) - 1.0e-3)
+    i = int(wp.floor(x))
+    f = x - float(i)
+    return table[row, i] * (1.0 - f) + table[row, i + 1] * f
+
+
+@wp.func
+def spectrum4(table: wp.array2d(dtype=float), row: int, lam: wp.vec4) -> wp.vec4:
+    return wp.vec4(spectrum_at(table, row, lam[0]), spectrum_at(table, row, lam[1]),
+                   spectrum_at(table, row, lam[2]), spectrum_at(table, row, lam[3]))
+
+
+@wp.func
+def cmf_at(cmf: wp.array(dtype=wp.vec3), lam: float) -> wp.vec3:
+    x = wp.clamp(lam - LAMBDA_MIN, 0.0, float(N_LAMBDA - 1) - 1.0e-3)
+    i = int(wp.floor(x))
+    f = x - float(i)
+    return cmf[i] * (1.0 - f) + cmf[i + 1] * f
+
+
+@wp.func
+def visible_pdf(lam: float) -> float:
+    """p(λ) = 0.0072 / cosh²(0.0072(λ − 538)) / Z on [360, 830], Z = tanh(2.1024) + tanh(1.2816)."""
+    if lam < LAMBDA_MIN or lam > LAMBDA_MAX:
+        return 0.0
+    c = wp.cosh(0.0072 * (lam - 538.0))
+    return 0.0039398042 / (c * c)
+
+
+@wp.func
+def visible_sample(u: float) -> float:
+    """Inverse CDF of :func:`visible_pdf`."""
+    x = 0.85691062 - 1.82750197 * u
+    return 538.0 - 138.888889 * 0.5 * wp.log((1.0 + x) / (1.0 - x))  # atanh(x)
+
+
+@wp.func
+def sample_wavelengths(u: float) -> wp.vec4:
+    """Hero λ from u, companions at u + i/4 (mod 1) in the sampling domain."""
+    l = wp.vec4(0.0)
+    for i in range(N_HERO):
+        ui = u + float(i) * 0.25
+        if ui >= 1.0:
+            ui -= 1.0
+        l[i] = visible_sample(ui)
+    return l
+
+
+@wp.func
+def wavelength_pdfs(lam: wp.vec4) -> wp.vec4:
+    return wp.vec4(visible_pdf(lam[0]), visible_pdf(lam[1]), visible_pdf(lam[2]),
+                   visible_pdf(lam[3]))
+
+
+@wp.func
+def radiance_to_xyz(cmf: wp.array(dtype=wp.vec3), lam: wp.vec4, L: wp.vec4,
+                    cmf_norm: float) -> wp.vec3:
+    """Monte Carlo estimate of ∫ L(λ)·cmf(λ) dλ / ∫ȳ from the four wavelengths."""
+    xyz = wp.vec3(0.0)
+    for i in range(N_HERO):
+        p = visible_pdf(lam[i])
+        if p > 0.0 and L[i] != 0.0:
+            xyz += cmf_at(cmf, lam[i]) * (L[i] / (p * float(N_HERO)))
+    return xyz / cmf_norm

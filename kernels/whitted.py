@@ -1,0 +1,274 @@
+"""Backward (Whitted 1980) spectral ray tracing, eq. (11):
+
+    I(λ) = Ka·Ia(λ)·C(λ) + Kd·Id(λ)·C(λ) + Ks·Is(λ) + Kr·Ir(λ) + Kt·It(λ)
+
+Warp has no recursion, so the tree of reflected and transmitted rays is walked depth first
+with an explicit fixed-size stack of (ray, throughput, depth, media) entries; a branch ends
+at the depth limit, below the minimum contribution, or when the stack is full (restriction 7).
+At glass the ray splits into a reflected and a refracted branch weighted by the exact Fresnel
+reflectance (or by fixed Kr/Kt when the option is off); total internal reflection is the
+reflected branch with weight 1, never a NaN.
+
+Each camera sample carries four wavelengths (a hero and three companions). At the first
+refraction through a dispersive interface the refracted branch keeps only the hero, its
+weight multiplied by 4 (pbrt-v4's TerminateSecondary); reflected branches keep all four.
+"""
+
+import warp as wp
+
+from kernels.camera import camera_ray, filter_offset
+from kernels.lights import light_samples, sample_light
+from kernels.optics import fresnel_conductor, fresnel_dielectric, reflect_dir, refract_dir
+from kernels.rng import GOLDEN, R2_A1, R2_A2, hash4, lattice1, rand01
+from kernels.scene_query import (absorption4, image_rgb, intersect_scene, material_ior4,
+                                 max4, medium_push, medium_remove, medium_top, offset_point,
+                                 rgb_spectrum, shadow_transmittance, surface_colour)
+from kernels.shading import reflection_model, retro_cos_p
+from kernels.spectra import N_HERO, radiance_to_xyz, sample_wavelengths, spectrum4
+from kernels.structs import BG_CONSTANT, BG_IMAGE, CameraK, MaterialK, SceneK
+
+STACK = wp.constant(40)
+
+
+@wp.func
+def background(sc: SceneK, d: wp.vec3, lam: wp.vec4) -> wp.vec4:
+    """What a ray escaping the scene sees: black, a constant spectrum, or an
+    equirectangular image (+y up, u = 0.5 looking down −z)."""
+    if sc.bg_kind == BG_CONSTANT:
+        return spectrum4(sc.spectra, sc.bg_spec, lam) * sc.bg_scale
+    if sc.bg_kind == BG_IMAGE:
+        u = 0.5 + wp.atan2(d[0], -d[2]) / (2.0 * wp.pi)
+        v = wp.acos(wp.clamp(d[1], -1.0, 1.0)) / wp.pi
+        rgb = image_rgb(sc, sc.bg_image, u, v)
+        return wp.cw_mul(rgb_spectrum(sc, rgb, lam), spectrum4(sc.spectra, sc.d65, lam)) \
+            * sc.bg_scale
+    return wp.vec4(0.0)
+
+
+@wp.func
+def local_shading(sc: SceneK, m: MaterialK, p: wp.vec3, ng: wp.vec3, ns: wp.vec3,
+                  v: wp.vec3, C: wp.vec4, lam: wp.vec4, eye_dist: float, pixel: int,
+                  sample: int, branch: int):
+    """Ambient + direct light, eq. (4)/(5) per light with shadow rays; (I(λ), rays cast)."""
+    L = wp.vec4(0.0)
+    rays = int(0)
+    if sc.ambient > 0.0 and m.ka > 0.0:
+        L += wp.cw_mul(C, spectrum4(sc.spectra, sc.ambient_spec, lam)) * (sc.ambient * m.ka)
+    if m.kd <= 0.0 and m.ks <= 0.0 and m.retro <= 0.0:
+        return L, rays
+    origin = offset_point(p, ng, sc.ray_eps)
+    for li in range(sc.n_lights):
+        light = sc.lights[li]
+        for k in range(light_samples(light)):
+            dim = branch * 65536 + li * 2048 + 2 * k
+            u1 = rand01(sc.seed, pixel, sample, dim)
+            u2 = rand01(sc.seed, pixel, sample, dim + 1)
+            l, dist, I = sample_light(sc, light, p, eye_dist, k, u1, u2, lam)
+            if max4(I) <= 0.0 or wp.dot(l, ng) <= 0.0:
+                continue
+            rays += 1
+            T = shadow_transmittance(sc, origin, l, dist * (1.0 - 1.0e-5))
+            if T <= 0.0:
+                continue
+            rm = reflection_model(ns, l, v, m.kd, m.ks, m.p)
+            spec = rm[1] + m.retro * retro_cos_p(l, v, m.retro_p)
+            L += wp.cw_mul(I, C * rm[0] + wp.vec4(spec)) * T
+    return L, rays
+
+
+@wp.func
+def conductor_weight(sc: SceneK, m: MaterialK, cos_i: float, n_out: wp.vec4,
+                     lam: wp.vec4) -> wp.vec4:
+    """Kr times the mirror's reflectance spectrum, times conductor Fresnel if it has n, k."""
+    w = spectrum4(sc.spectra, m.reflect, lam) * m.kr
+    if m.cond_n >= 0:
+        n = spectrum4(sc.spectra, m.cond_n, lam)
+        k = spectrum4(sc.spectra, m.cond_k, lam)
+        for i in range(N_HERO):
+            w[i] = w[i] * fresnel_conductor(cos_i, n[i] / n_out[i], k[i] / n_out[i])
+    return w
+
+
+@wp.func
+def frost_lobe(t: wp.vec3, frost: float, u1: float, u2: float) -> wp.vec3:
+    """Diffuse (frosted, milky) refraction: a cosine-power lobe around the ideal direction
+    t with exponent 2/frost² (frost ≈ the lobe's angular width in radians)."""
+    e = 2.0 / (frost * frost)
+    cos_t = wp.pow(u1, 1.0 / (e + 1.0))
+    sin_t = wp.sqrt(wp.max(0.0, 1.0 - cos_t * cos_t))
+    phi = 2.0 * wp.pi * u2
+    a = wp.vec3(1.0, 0.0, 0.0)
+    if wp.abs(t[0]) > 0.9:
+        a = wp.vec3(0.0, 1.0, 0.0)
+    b1 = wp.normalize(wp.cross(t, a))
+    b2 = wp.cross(t, b1)
+    return wp.normalize(t * cos_t + b1 * (sin_t * wp.cos(phi)) + b2 * (sin_t * wp.sin(phi)))
+
+
+@wp.func
+def fresnel4(cos_i: float, eta: wp.vec4) -> wp.vec4:
+    return wp.vec4(fresnel_dielectric(cos_i, eta[0]), fresnel_dielectric(cos_i, eta[1]),
+                   fresnel_dielectric(cos_i, eta[2]), fresnel_dielectric(cos_i, eta[3]))
+
+
+@wp.func
+def is_dispersive(eta: wp.vec4) -> int:
+    if eta[1] != eta[0] or eta[2] != eta[0] or eta[3] != eta[0]:
+        return 1
+    return 0
+
+
+@wp.func
+def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int,
+                  sample: int):
+    """Radiance along one camera ray at four wavelengths, and the number of rays cast."""
+    so = wp.zeros(shape=STACK, dtype=wp.vec3)
+    sd = wp.zeros(shape=STACK, dtype=wp.vec3)
+    st = wp.zeros(shape=STACK, dtype=wp.vec4)
+    smed = wp.zeros(shape=STACK, dtype=wp.vec4i)
+    sint = wp.zeros(shape=STACK, dtype=wp.vec3i)   # (depth, media count, hero only)
+    slen = wp.zeros(shape=STACK, dtype=float)      # path length from the eye, for eq. (5)
+    so[0] = o0
+    sd[0] = d0
+    st[0] = wp.vec4(1.0)
+    n = int(1)
+    L = wp.vec4(0.0)
+    rays = int(0)
+    branch = int(0)
+    while n > 0:
+        n -= 1
+        o = so[n]
+        d = sd[n]
+        thr = st[n]
+        media = smed[n]
+        depth = sint[n][0]
+        mc = sint[n][1]
+        single = sint[n][2]
+        branch += 1
+        hit = intersect_scene(sc, o, d, 1.0e30)
+        rays += 1
+        cur = medium_top(media, mc)
+        if hit.found == 0:
+            if cur < 0 or sc.materials[cur].absorb < 0:
+                L += wp.cw_mul(thr, background(sc, d, lam))
+            continue
+        thr = wp.cw_mul(thr, absorption4(sc, cur, lam, hit.t))
+        plen = slen[n] + hit.t
+        m = sc.materials[hit.material]
+        front = wp.dot(d, hit.ng) < 0.0
+        ng = hit.ng
+        ns = hit.ns
+        if not front:
+            ng = -ng
+            ns = -ns
+        if wp.dot(ns, d) >= 0.0:
+            ns = ng
+        v = -d
+        if m.emit >= 0 and (hit.light < 0 or front):
+            L += wp.cw_mul(thr, spectrum4(sc.spectra, m.emit, lam)) * m.emit_scale
+        C = surface_colour(sc, m, hit.uv, lam)
+        Ll, lr = local_shading(sc, m, hit.p, ng, ns, v, C, lam, plen, pixel, sample, branch)
+        L += wp.cw_mul(thr, Ll)
+        rays += lr
+        if depth >= sc.max_depth:
+            continue
+        cos_i = wp.clamp(wp.dot(v, ns), 0.0, 1.0)
+        p_out = offset_point(hit.p, ng, sc.ray_eps)
+        r_dir = reflect_dir(d, ns)
+        if wp.dot(r_dir, ng) <= 0.0:
+            r_dir = reflect_dir(d, ng)
+        if m.kr > 0.0 and n < STACK:
+            w = wp.cw_mul(thr, conductor_weight(sc, m, cos_i, material_ior4(sc, cur, lam), lam))
+            if max4(w) > sc.min_contrib:
+                so[n] = p_out
+                sd[n] = r_dir
+                st[n] = w
+                smed[n] = media
+                sint[n] = wp.vec3i(depth + 1, mc, single)
+                slen[n] = plen
+                n += 1
+        if m.kt <= 0.0:
+            continue
+        # Media on both sides; a thin (open) surface changes no medium and bends nothing.
+        n_i = material_ior4(sc, cur, lam)
+        n_t = n_i
+        media_t = media
+        mc_t = mc
+        if hit.closed != 0:
+            if front:
+                n_t = material_ior4(sc, hit.material, lam)
+                media_t, mc_t = medium_push(media, mc, hit.material)
+            else:
+                media_t, mc_t = medium_remove(media, mc, hit.material)
+                n_t = material_ior4(sc, medium_top(media_t, mc_t), lam)
+        eta = wp.cw_div(n_t, n_i)
+        R = wp.vec4(0.0)
+        fres = sc.fresnel_split != 0 and m.fresnel != 0
+        if fres:
+            R = fresnel4(cos_i, eta)
+            w = wp.cw_mul(thr, R) * m.kt
+            if max4(w) > sc.min_contrib and n < STACK:
+                so[n] = p_out
+                sd[n] = r_dir
+                st[n] = w
+                smed[n] = media
+                sint[n] = wp.vec3i(depth + 1, mc, single)
+                slen[n] = plen
+                n += 1
+        thr_t = thr
+        single_t = single
+        if single == 0 and is_dispersive(eta) != 0:
+            thr_t = wp.vec4(float(N_HERO) * thr[0], 0.0, 0.0, 0.0)
+            single_t = 1
+        w_t = wp.cw_mul(thr_t, wp.vec4(1.0) - R) * m.kt
+        ok, t_dir = refract_dir(d, ns, eta[0])
+        p_t = offset_point(hit.p, -ng, sc.ray_eps)
+        if not ok:
+            if fres:
+                continue  # TIR: the reflected branch above already carries weight R = 1
+            t_dir = r_dir
+            p_t = p_out
+            media_t = media
+            mc_t = mc
+        elif m.frost > 0.0:
+            u1 = rand01(sc.seed, pixel, sample, branch * 65536 + 60000)
+            u2 = rand01(sc.seed, pixel, sample, branch * 65536 + 60001)
+            t2 = frost_lobe(t_dir, m.frost, u1, u2)
+            if wp.dot(t2, ng) < 0.0:
+                t_dir = t2
+        if max4(w_t) > sc.min_contrib and n < STACK:
+            so[n] = p_t
+            sd[n] = t_dir
+            st[n] = w_t
+            smed[n] = media_t
+            sint[n] = wp.vec3i(depth + 1, mc_t, single_t)
+            slen[n] = plen
+            n += 1
+    return L, rays
+
+
+@wp.kernel
+def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: int,
+                   s1: int, out_xyz: wp.array(dtype=wp.vec3), out_rays: wp.array(dtype=int)):
+    """XYZ sums over samples [s0, s1) of the pixels of one tile (one thread per pixel)."""
+    tid = wp.tid()
+    px = x0 + tid % tile_w
+    py = y0 + tid / tile_w
+    if px >= cam.width or py >= cam.height:
+        return
+    pixel = py * cam.width + px
+    rot1 = hash4(sc.seed, pixel, 7, 1)
+    rot2 = hash4(sc.seed, pixel, 7, 2)
+    rotl = hash4(sc.seed, pixel, 7, 3)
+    acc = wp.vec3(0.0)
+    rays = int(0)
+    for s in range(s0, s1):
+        off = filter_offset(cam.filter, lattice1(s, rot1, R2_A1), lattice1(s, rot2, R2_A2))
+        lam = sample_wavelengths(lattice1(s, rotl, GOLDEN))
+        o, d = camera_ray(cam, float(px) + 0.5 + off[0], float(py) + 0.5 + off[1],
+                          rand01(sc.seed, pixel, s, 4), rand01(sc.seed, pixel, s, 5))
+        L, r = trace_whitted(sc, o, d, lam, pixel, s)
+        acc += radiance_to_xyz(sc.cmf, lam, L, sc.cmf_norm)
+        rays += r
+    out_xyz[tid] = acc
+    out_rays[tid] = rays

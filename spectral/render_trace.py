@@ -1,0 +1,212 @@
+"""Render a scene by backward (Whitted) tracing, on every core.
+
+The image is cut into tiles; samples are taken in passes; each (tile, pass) is one kernel
+launch, run from a thread pool with one worker per core (Warp releases the GIL during a CPU
+launch). Each pixel's samples depend only on (seed, pixel, sample index), and each tile's
+sums are added to a float64 film in pass order, so the image is bit-identical whatever the
+number of threads or the tile size. A per-pixel sample count makes a render stopped early
+(time budget, Ctrl-C) an exact average of the samples it finished.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from spectral.errors import UserError
+from spectral.scene import LoadedScene, load_scene
+
+TILE = 32
+
+
+@dataclass
+class RenderResult:
+    """A finished (or stopped) render: the mean XYZ per pixel and what it took."""
+
+    xyz: np.ndarray                 # (H, W, 3) float64, mean over each pixel's samples
+    samples: np.ndarray             # (H, W) samples per pixel
+    seconds: float
+    rays: int
+    scene_name: str
+    seed: int
+    exposure_stops: float = 0.0
+    interrupted: bool = False
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def spp(self) -> int:
+        return int(self.samples.min()) if self.samples.size else 0
+
+    def linear_srgb(self, exposure_stops: float | None = None) -> np.ndarray:
+        from spectral.colour import xyz_image_to_linear_srgb
+
+        e = self.exposure_stops if exposure_stops is None else exposure_stops
+        return xyz_image_to_linear_srgb(self.xyz, exposure_stops=e, gamut=None)
+
+    def srgb8(self, exposure_stops: float | None = None) -> np.ndarray:
+        from spectral.colour import xyz_image_to_srgb8
+
+        e = self.exposure_stops if exposure_stops is None else exposure_stops
+        return xyz_image_to_srgb8(self.xyz, exposure_stops=e)
+
+    def metadata(self) -> dict:
+        from spectral.colour import out_of_gamut_fraction
+
+        h, w = self.samples.shape
+        return {"scene": self.scene_name, "width": w, "height": h, "spp": self.spp,
+                "seed": self.seed, "seconds": round(self.seconds, 4), "rays_traced": self.rays,
+                "rays_per_second": round(self.rays / max(self.seconds, 1e-9)),
+                "exposure_stops": self.exposure_stops, "interrupted": self.interrupted,
+                "out_of_gamut_fraction": round(out_of_gamut_fraction(
+                    self.xyz, exposure_stops=self.exposure_stops), 6),
+                "film": "CIE 1931 XYZ, Y = 1 for a unit flat spectrum; sRGB D65-balanced",
+                **self.extra}
+
+    def save(self, png_path: str | Path) -> list[Path]:
+        """Write ``X.png`` (display sRGB), ``X.npy`` (linear XYZ, float32) and ``X.json``,
+        each to a temporary name first and then renamed, so nothing half-written remains."""
+        import imageio.v3 as iio
+
+        png = Path(png_path)
+        if png.suffix.lower() != ".png":
+            raise UserError(f"output must be a .png path (got {png})")
+        png.parent.mkdir(parents=True, exist_ok=True)
+        outs = [png, png.with_suffix(".npy"), png.with_suffix(".json")]
+        tmps = [p.with_name(p.name + ".part") for p in outs]
+        try:
+            iio.imwrite(tmps[0], self.srgb8(), extension=".png")
+            with open(tmps[1], "wb") as f:
+                np.save(f, self.xyz.astype(np.float32))
+            tmps[2].write_text(json.dumps(self.metadata(), indent=2))
+            for t, o in zip(tmps, outs):
+                os.replace(t, o)
+        finally:
+            for t in tmps:
+                t.unlink(missing_ok=True)
+        return outs
+
+
+def default_threads() -> int:
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+               else (os.cpu_count() or 1))
+
+
+def _tiles(width: int, height: int, tile: int) -> list[tuple[int, int, int, int]]:
+    return [(x, y, min(tile, width - x), min(tile, height - y))
+            for y in range(0, height, tile) for x in range(0, width, tile)]
+
+
+def _passes(spp: int, target: int = 16) -> list[tuple[int, int]]:
+    per = max(1, -(-spp // target))
+    return [(s, min(s + per, spp)) for s in range(0, spp, per)]
+
+
+def render(scene: LoadedScene | str | dict, *, spp: int | None = None,
+           size: tuple[int, int] | None = None, seed: int | None = None,
+           threads: int | None = None, device: str = "cpu", time_budget: float | None = None,
+           progress: bool = False, tile: int = TILE, overrides: dict | None = None,
+           spp_per_pass: int | None = None) -> RenderResult:
+    """Render ``scene`` (a :class:`LoadedScene`, a TOML path, a built-in name or a dict).
+
+    Parameters
+    ----------
+    spp, size, seed
+        Override the scene's ``[render]`` settings (size is (width, height)).
+    threads
+        Worker threads, one per core by default. The image does not depend on it.
+    device
+        ``"cpu"`` or a CUDA device such as ``"cuda:0"`` (the same kernels).
+    time_budget
+        Seconds; stop after the pass in which it runs out, keeping the samples done.
+    progress
+        Show a progress bar over passes (tqdm, on stderr).
+    """
+    import warp as wp
+
+    from kernels.whitted import render_whitted
+    from spectral.pack import pack_scene
+
+    loaded = scene if isinstance(scene, LoadedScene) else load_scene(scene, overrides)
+    r = loaded.model.render
+    width, height = size or (r.width, r.height)
+    spp = int(spp or r.spp)
+    seed = int(r.seed if seed is None else seed)
+    _check_device(device)
+    t0 = time.perf_counter()
+    packed = pack_scene(loaded, device=device, width=width, height=height, seed=seed)
+    wp.load_module(render_whitted.module, device=device)
+
+    tiles = _tiles(width, height, tile)
+    bufs = [(wp.zeros(tw * th, dtype=wp.vec3, device=device),
+             wp.zeros(tw * th, dtype=int, device=device)) for (_, _, tw, th) in tiles]
+    film = np.zeros((height, width, 3), np.float64)
+    count = np.zeros((height, width), np.int64)
+    rays = 0
+    passes = _passes(spp) if spp_per_pass is None else [
+        (s, min(s + spp_per_pass, spp)) for s in range(0, spp, spp_per_pass)]
+
+    def run_tile(k: int, s0: int, s1: int):
+        x, y, tw, th = tiles[k]
+        xyz_buf, ray_buf = bufs[k]
+        wp.launch(render_whitted, dim=tw * th, device=device,
+                  inputs=[packed.scene, packed.camera, x, y, tw, s0, s1, xyz_buf, ray_buf])
+        return k, xyz_buf.numpy().reshape(th, tw, 3), int(ray_buf.numpy().sum())
+
+    n_threads = threads or default_threads()
+    interrupted = False
+    bar = _progress(len(passes), progress, loaded.model.scene.name or loaded.source)
+    try:
+        with ThreadPoolExecutor(max_workers=n_threads) as pool:
+            for s0, s1 in passes:
+                futures = [pool.submit(run_tile, k, s0, s1) for k in range(len(tiles))]
+                results = [f.result() for f in futures]
+                for k, xyz, nr in results:  # fixed order: the sum does not depend on timing
+                    x, y, tw, th = tiles[k]
+                    film[y:y + th, x:x + tw] += xyz
+                    count[y:y + th, x:x + tw] += s1 - s0
+                    rays += nr
+                bar.update(1)
+                if time_budget is not None and time.perf_counter() - t0 >= time_budget:
+                    break
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        bar.close()
+    seconds = time.perf_counter() - t0
+    xyz = film / np.maximum(count, 1)[..., None]
+    return RenderResult(xyz, count, seconds, rays, loaded.model.scene.name or loaded.source,
+                        seed, r.exposure_stops, interrupted,
+                        {"threads": n_threads, "device": device,
+                         "triangles": packed.n_triangles})
+
+
+def _check_device(device: str) -> None:
+    import warp as wp
+
+    if device == "cpu":
+        return
+    names = [str(d) for d in wp.get_devices()]
+    if device not in names:
+        raise UserError(f"--device {device}: not available here (devices: {', '.join(names)})")
+
+
+class _NoBar:
+    def update(self, n):
+        pass
+
+    def close(self):
+        pass
+
+
+def _progress(total: int, enabled: bool, name: str):
+    if not enabled:
+        return _NoBar()
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=f"render {name}", unit="pass", leave=False)
