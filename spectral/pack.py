@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import warp as wp
+from spectral._warp import wp
 
 from kernels import structs as K
 from spectral import spectrum as S
@@ -25,7 +25,6 @@ from spectral.scene import (AreaLight, BeamLight, Box, DirectionalLight, ImageTe
                             LoadedScene, Lens, Material, MeshObject, Plane, PointLight, Prism,
                             Sphere, SpectrumTable, SpotLight)
 
-wp.config.quiet = True
 
 
 @dataclass

@@ -127,8 +127,7 @@ def render(scene: LoadedScene | str | dict, *, spp: int | None = None,
     progress
         Show a progress bar over passes (tqdm, on stderr).
     """
-    import warp as wp
-
+    from spectral._warp import wp  # noqa: I001  (initialise quietly before the kernels)
     from kernels.whitted import render_whitted
     from spectral.pack import pack_scene
 
@@ -161,22 +160,23 @@ def render(scene: LoadedScene | str | dict, *, spp: int | None = None,
     n_threads = threads or default_threads()
     interrupted = False
     bar = _progress(len(passes), progress, loaded.model.scene.name or loaded.source)
+    pool = ThreadPoolExecutor(max_workers=n_threads)
     try:
-        with ThreadPoolExecutor(max_workers=n_threads) as pool:
-            for s0, s1 in passes:
-                futures = [pool.submit(run_tile, k, s0, s1) for k in range(len(tiles))]
-                results = [f.result() for f in futures]
-                for k, xyz, nr in results:  # fixed order: the sum does not depend on timing
-                    x, y, tw, th = tiles[k]
-                    film[y:y + th, x:x + tw] += xyz
-                    count[y:y + th, x:x + tw] += s1 - s0
-                    rays += nr
-                bar.update(1)
-                if time_budget is not None and time.perf_counter() - t0 >= time_budget:
-                    break
+        for s0, s1 in passes:
+            futures = [pool.submit(run_tile, k, s0, s1) for k in range(len(tiles))]
+            results = [f.result() for f in futures]
+            for k, xyz, nr in results:  # fixed order: the sum does not depend on timing
+                x, y, tw, th = tiles[k]
+                film[y:y + th, x:x + tw] += xyz
+                count[y:y + th, x:x + tw] += s1 - s0
+                rays += nr
+            bar.update(1)
+            if time_budget is not None and time.perf_counter() - t0 >= time_budget:
+                break
     except KeyboardInterrupt:
-        interrupted = True
+        interrupted = True  # keep the passes already merged; drop the one in flight
     finally:
+        pool.shutdown(wait=True, cancel_futures=True)
         bar.close()
     seconds = time.perf_counter() - t0
     xyz = film / np.maximum(count, 1)[..., None]
@@ -187,7 +187,7 @@ def render(scene: LoadedScene | str | dict, *, spp: int | None = None,
 
 
 def _check_device(device: str) -> None:
-    import warp as wp
+    from spectral._warp import wp
 
     if device == "cpu":
         return

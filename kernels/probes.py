@@ -1,0 +1,70 @@
+"""One tiny kernel per physics @wp.func, so tests can compare each with its numpy twin."""
+
+import warp as wp
+
+from kernels.geometry import hit_lens, hit_prism, hit_sphere, no_hit
+from kernels.optics import fresnel_conductor, fresnel_dielectric, ior_at, refract_dir
+from kernels.shading import reflection_model
+from kernels.spectra import sample_wavelengths, visible_pdf
+
+
+@wp.kernel
+def probe_refract(d: wp.array(dtype=wp.vec3), n: wp.array(dtype=wp.vec3),
+                  eta: wp.array(dtype=float), ok: wp.array(dtype=int),
+                  t: wp.array(dtype=wp.vec3)):
+    i = wp.tid()
+    good, ti = refract_dir(d[i], n[i], eta[i])
+    ok[i] = int(good)
+    t[i] = ti
+
+
+@wp.kernel
+def probe_fresnel(cos_i: wp.array(dtype=float), eta: wp.array(dtype=float),
+                  k: wp.array(dtype=float), r_dielectric: wp.array(dtype=float),
+                  r_conductor: wp.array(dtype=float)):
+    i = wp.tid()
+    r_dielectric[i] = fresnel_dielectric(cos_i[i], eta[i])
+    r_conductor[i] = fresnel_conductor(cos_i[i], eta[i], k[i])
+
+
+@wp.kernel
+def probe_ior(kind: int, a: wp.vec3, b: wp.vec3, lam: wp.array(dtype=float),
+              n: wp.array(dtype=float)):
+    i = wp.tid()
+    n[i] = ior_at(kind, a, b, lam[i])
+
+
+@wp.kernel
+def probe_wavelengths(u: wp.array(dtype=float), lam: wp.array(dtype=wp.vec4),
+                      pdf: wp.array(dtype=wp.vec4)):
+    i = wp.tid()
+    l = sample_wavelengths(u[i])
+    lam[i] = l
+    pdf[i] = wp.vec4(visible_pdf(l[0]), visible_pdf(l[1]), visible_pdf(l[2]), visible_pdf(l[3]))
+
+
+@wp.kernel
+def probe_reflection_model(n: wp.array(dtype=wp.vec3), l: wp.array(dtype=wp.vec3),
+                           v: wp.array(dtype=wp.vec3), kd: float, ks: float, p: float,
+                           out: wp.array(dtype=wp.vec2)):
+    i = wp.tid()
+    out[i] = reflection_model(n[i], l[i], v[i], kd, ks, p)
+
+
+@wp.kernel
+def probe_hits(kind: int, params: wp.vec3, extra: float, o: wp.array(dtype=wp.vec3),
+               d: wp.array(dtype=wp.vec3), t: wp.array(dtype=float),
+               normal: wp.array(dtype=wp.vec3)):
+    """kind 0 sphere (params.x = r), 1 prism (side, height, length), 2 lens (R1, R2, T; extra
+    = semi-diameter)."""
+    i = wp.tid()
+    tmax = float(1.0e30)
+    h = no_hit()
+    if kind == 0:
+        h = hit_sphere(o[i], d[i], params[0], 0.0, tmax)
+    elif kind == 1:
+        h = hit_prism(o[i], d[i], params[0], params[1], params[2], 0.0, tmax)
+    else:
+        h = hit_lens(o[i], d[i], params[0], params[1], params[2], extra, 0.0, tmax)
+    t[i] = h.t
+    normal[i] = h.n
