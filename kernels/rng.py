@@ -45,3 +45,53 @@ def rand01(seed: int, pixel: int, sample: int, dim: int) -> float:
 def lattice1(sample: int, rot: wp.uint32, a: wp.uint32) -> float:
     """frac(rot + sample·a) in 32-bit fixed point: exact for any sample count."""
     return u32_to_unit(rot + wp.uint32(sample) * a)
+
+
+K_M1 = wp.constant(wp.uint32(0xE170893D))
+K_M2 = wp.constant(wp.uint32(0x0929EB3F))
+K_M3 = wp.constant(wp.uint32(0x6935FA69))
+K_M4 = wp.constant(wp.uint32(0x74DCB303))
+K_M5 = wp.constant(wp.uint32(0x9E501CC3))
+K_M6 = wp.constant(wp.uint32(0xC860A3DF))
+
+
+@wp.func
+def permute(i: int, n: int, seed: wp.uint32) -> int:
+    """A pseudo-random permutation of [0, n) (Kensler 2013, correlated multi-jittered
+    sampling): decorrelates one stratified dimension from another."""
+    w = wp.uint32(n - 1)
+    w = w | (w >> wp.uint32(1))
+    w = w | (w >> wp.uint32(2))
+    w = w | (w >> wp.uint32(4))
+    w = w | (w >> wp.uint32(8))
+    w = w | (w >> wp.uint32(16))
+    x = wp.uint32(i)
+    p = seed
+    for _k in range(64):  # cycle-walking; leaves the loop on the first value below n
+        x = x ^ p
+        x = x * K_M1
+        x = x ^ (p >> wp.uint32(16))
+        x = x ^ ((x & w) >> wp.uint32(4))
+        x = x ^ (p >> wp.uint32(8))
+        x = x * K_M2
+        x = x ^ (p >> wp.uint32(23))
+        x = x ^ ((x & w) >> wp.uint32(1))
+        x = x * (wp.uint32(1) | (p >> wp.uint32(27)))
+        x = x * K_M3
+        x = x ^ ((x & w) >> wp.uint32(11))
+        x = x * K_M4
+        x = x ^ ((x & w) >> wp.uint32(2))
+        x = x * K_M5
+        x = x ^ ((x & w) >> wp.uint32(2))
+        x = x * K_M6
+        x = x & w
+        x = x ^ (x >> wp.uint32(5))
+        if x < wp.uint32(n):
+            return int((x + p) % wp.uint32(n))
+    return i % n
+
+
+@wp.func
+def stratified1(sample: int, n: int, seed: wp.uint32, jitter: float) -> float:
+    """The sample's stratum of [0, 1) in a random order, jittered within it."""
+    return (float(permute(sample, n, seed)) + jitter) / float(n)

@@ -147,3 +147,5 @@ class SceneK:
     bg_image: int
     ray_eps: float
     seed: int
+    cam_media: wp.vec4i               # media around the camera, outermost first
+    cam_media_count: int

@@ -19,7 +19,7 @@ import warp as wp
 from kernels.camera import camera_ray, filter_offset
 from kernels.lights import light_samples, sample_light
 from kernels.optics import fresnel_conductor, fresnel_dielectric, reflect_dir, refract_dir
-from kernels.rng import GOLDEN, R2_A1, R2_A2, hash4, lattice1, rand01
+from kernels.rng import R2_A1, R2_A2, hash4, lattice1, rand01, stratified1
 from kernels.scene_query import (absorption4, image_rgb, intersect_scene, material_ior4,
                                  max4, medium_push, medium_remove, medium_top, offset_point,
                                  rgb_spectrum, shadow_transmittance, surface_colour)
@@ -131,6 +131,8 @@ def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int
     so[0] = o0
     sd[0] = d0
     st[0] = wp.vec4(1.0)
+    smed[0] = sc.cam_media
+    sint[0] = wp.vec3i(0, sc.cam_media_count, 0)
     n = int(1)
     L = wp.vec4(0.0)
     rays = int(0)
@@ -249,8 +251,14 @@ def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int
 
 @wp.kernel
 def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: int,
-                   s1: int, out_xyz: wp.array(dtype=wp.vec3), out_rays: wp.array(dtype=int)):
-    """XYZ sums over samples [s0, s1) of the pixels of one tile (one thread per pixel)."""
+                   s1: int, spp: int, out_xyz: wp.array(dtype=wp.vec3),
+                   out_rays: wp.array(dtype=int)):
+    """XYZ sums over samples [s0, s1) of spp of the pixels of one tile (a thread a pixel).
+
+    Positions follow the R2 lattice; hero wavelengths are stratified over the pixel's spp
+    samples in an order permuted independently of the positions, so the wavelength a sample
+    carries does not depend on where in the pixel it lands.
+    """
     tid = wp.tid()
     px = x0 + tid % tile_w
     py = y0 + tid / tile_w
@@ -264,7 +272,7 @@ def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: 
     rays = int(0)
     for s in range(s0, s1):
         off = filter_offset(cam.filter, lattice1(s, rot1, R2_A1), lattice1(s, rot2, R2_A2))
-        lam = sample_wavelengths(lattice1(s, rotl, GOLDEN))
+        lam = sample_wavelengths(stratified1(s, spp, rotl, rand01(sc.seed, pixel, s, 6)))
         o, d = camera_ray(cam, float(px) + 0.5 + off[0], float(py) + 0.5 + off[1],
                           rand01(sc.seed, pixel, s, 4), rand01(sc.seed, pixel, s, 5))
         L, r = trace_whitted(sc, o, d, lam, pixel, s)

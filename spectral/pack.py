@@ -214,6 +214,10 @@ class _Packer:
             return self.mat_index[obj.material]
         return self.material(obj.material, f"objects[{i}].material")
 
+    def model_material(self, obj) -> Material:
+        return self.model.materials[obj.material] if isinstance(obj.material, str) \
+            else obj.material
+
     def emitter_material(self, light) -> int:
         m = Material(emission=light.spectrum, emission_radiance=light.radiance)
         return self.material(m, light.name or "area light")
@@ -315,6 +319,55 @@ class _Packer:
         return L
 
 
+def _inside(obj, point: np.ndarray) -> float | None:
+    """The volume of solid ``obj`` if it contains ``point``, else None (analytic solids)."""
+    m4 = obj.transform.matrix()
+    rot, scale = _rotation(m4)
+    q = rot.T @ (np.asarray(point, float) - m4[:3, 3]) / scale
+    if isinstance(obj, Sphere):
+        c = rot.T @ (m4[:3, :3] @ np.asarray(obj.center, float)) / scale
+        inside = np.linalg.norm(q - c) < obj.radius
+        return 4 / 3 * math.pi * (obj.radius * scale) ** 3 if inside else None
+    if isinstance(obj, Box):
+        c = rot.T @ (m4[:3, :3] @ np.asarray(obj.center, float)) / scale
+        inside = np.all(np.abs(q - c) < np.asarray(obj.size) / 2)
+        return float(np.prod(obj.size)) * scale ** 3 if inside else None
+    if isinstance(obj, Prism):
+        q = q - rot.T @ (m4[:3, :3] @ np.asarray(obj.base_center, float)) / scale
+        h = obj.side / 2 / math.tan(math.radians(obj.apex_deg) / 2)
+        half_w = obj.side / 2 * (1 - q[1] / h)
+        inside = 0 < q[1] < h and abs(q[0]) < half_w and abs(q[2]) < obj.length / 2
+        return obj.side * h / 2 * obj.length * scale ** 3 if inside else None
+    if isinstance(obj, Lens):
+        c = m4[:3, :3] @ np.asarray(obj.center, float) + m4[:3, 3]
+        axis = rot @ np.asarray(obj.axis, float)
+        axis /= np.linalg.norm(axis)
+        z = float((np.asarray(point, float) - c) @ axis) / scale
+        r = float(np.linalg.norm((np.asarray(point, float) - c) / scale - z * axis))
+        h = obj.diameter / 2
+
+        def face(radius, zv):
+            if not math.isfinite(radius):
+                return zv
+            return zv + math.copysign(abs(radius) - math.sqrt(max(radius ** 2 - r ** 2, 0)),
+                                      radius)
+
+        inside = r < h and face(obj.r1, -obj.thickness / 2) < z < face(obj.r2, obj.thickness / 2)
+        return math.pi * h * h * obj.thickness * scale ** 3 if inside else None
+    return None
+
+
+def camera_media(pk: "_Packer", eye: np.ndarray) -> tuple[wp.vec4i, int]:
+    """The media the camera sits in, outermost first (for a camera inside glass or water)."""
+    found = []
+    for i, obj in enumerate(pk.model.objects):
+        vol = _inside(obj, eye)
+        if vol is not None and pk.model_material(obj).kt > 0.0:
+            found.append((-vol, i, pk.material_of(obj, i)))
+    mats = [m for _, _, m in sorted(found)][:4]
+    return wp.vec4i(*(mats + [-1] * (4 - len(mats)))), len(mats)
+
+
 def _dummy(dtype, device, n=1):
     return wp.zeros(n, dtype=dtype, device=device)
 
@@ -386,6 +439,8 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
         if isinstance(light, AreaLight):
             shapes.append(pk.light_shape(light, li))
     n_tri = _pack_meshes(pk, sc, device, keep)
+    frame = camera_frame(model.camera, width, height)
+    sc.cam_media, sc.cam_media_count = camera_media(pk, frame.eye)
 
     # Tables the kernels always need: the Mallett–Yuksel basis and D65 (RGB images).
     basis = S.srgb_basis_table()
@@ -427,7 +482,7 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
     sc.ray_eps = 1.0e-5
     sc.seed = int(r.seed if seed is None else seed) & 0x7FFFFFFF
 
-    cam = camera_struct(camera_frame(model.camera, width, height), r.filter)
+    cam = camera_struct(frame, r.filter)
     return PackedScene(sc, cam, width, height, device, keep, n_tri, pk.spectra)
 
 

@@ -154,7 +154,8 @@ def render(scene: LoadedScene | str | dict, *, spp: int | None = None,
         x, y, tw, th = tiles[k]
         xyz_buf, ray_buf = bufs[k]
         wp.launch(render_whitted, dim=tw * th, device=device,
-                  inputs=[packed.scene, packed.camera, x, y, tw, s0, s1, xyz_buf, ray_buf])
+                  inputs=[packed.scene, packed.camera, x, y, tw, s0, s1, spp, xyz_buf,
+                          ray_buf])
         return k, xyz_buf.numpy().reshape(th, tw, 3), int(ray_buf.numpy().sum())
 
     n_threads = threads or default_threads()

@@ -1,0 +1,458 @@
+"""Triangle rasterization with flat, Gouraud and Phong shading (Warp kernels).
+
+The pipeline of the source text, sections 2–3, in five kernels:
+
+1. ``raster_vertices`` — model-view-projection to clip space, snapping to the fixed-point
+   screen grid, and for Gouraud the intensity at every vertex by the reflection model
+   eq. (1)–(5) (``kernels.shading``) with the vertex normal of eq. (6);
+2. ``raster_bin_count`` — per triangle: trivial reject, back-face culling, the pixel box, and
+   the number of screen tiles it touches (triangles that cross the near plane or the guard
+   band are flagged for clipping in clip space by the host);
+3. ``raster_bin_write`` — the triangle's index into the list of each tile it touches;
+4. ``raster_tiles`` — one thread per screen tile walks its triangles: fill rule, z-buffer.
+   Each pixel belongs to exactly one tile and so to one thread: no two triangles write a
+   pixel at once, and the image does not depend on the number of threads or tiles;
+5. ``raster_resolve`` — one thread per pixel shades the visible triangle there: flat (one
+   colour per face from its face normal), Gouraud (vertex intensities interpolated) or Phong
+   (normal interpolated, renormalised, the model evaluated per pixel).
+
+Interpolation. The text fills a triangle along scanlines: the end values of a scanline are
+interpolated along the edges in Y (eq. 9), then along the scanline in X (eq. 7–8). Both steps
+are linear in screen space, so the result is the affine function of (X, Y) that takes the
+vertex values at the vertices: exactly the screen-space barycentric interpolation
+``I = Σ w_i I_i`` with ``w_i`` the edge functions divided by twice the area, which is what is
+computed here (a pixel at a vertex gets the vertex value; second differences along a scanline
+vanish). With ``persp`` set, the weights are divided by the clip w and renormalised
+(perspective-correct interpolation, as tinyrenderer and OpenGL's ``smooth`` do).
+
+Fixed point and fill rule. Vertices are snapped to 1/256 pixel and edge functions are exact
+64-bit integers, evaluated at pixel centres (i + 0.5, j + 0.5). A centre exactly on an edge
+belongs to the triangle only if the edge is a top or a left edge (Direct3D/OpenGL top-left
+rule), so triangles that share an edge leave no gap and draw no pixel twice. Ties in depth go
+to the lower triangle index, so the visible triangle is unique.
+
+Screen coordinates: x right, y down, row 0 at the top. A triangle whose edge functions are
+positive inside runs clockwise on screen; a triangle that is counter-clockwise in the world
+seen from the eye (front-facing) is counter-clockwise on screen and is reordered.
+"""
+
+import warp as wp
+
+from kernels.shading import light_falloff, reflection_model
+
+wp.set_module_options({"enable_backward": False})
+
+SUB_BITS = wp.constant(8)                 # fixed point: 1/256 pixel
+SUB = wp.constant(256)
+SUB_F = wp.constant(256.0)
+HALF_SUB = wp.constant(128)
+DEPTH_CLEAR = wp.constant(3.0)            # beyond the far plane (NDC z <= 1)
+
+SHADE_FLAT = wp.constant(0)
+SHADE_GOURAUD = wp.constant(1)
+SHADE_PHONG = wp.constant(2)
+
+# Outcodes of a clip-space point. NEED_CLIP planes are the ones the rasterizer cannot take
+# (behind the near plane, or so far off screen that fixed point would overflow).
+OUT_LEFT = wp.constant(1)
+OUT_RIGHT = wp.constant(2)
+OUT_BOTTOM = wp.constant(4)
+OUT_TOP = wp.constant(8)
+OUT_FAR = wp.constant(16)
+OUT_NEAR = wp.constant(32)
+OUT_GUARD = wp.constant(64)
+NEED_CLIP = wp.constant(96)
+
+TRI_REJECT = wp.constant(0)
+TRI_RASTER = wp.constant(1)
+TRI_CLIP = wp.constant(2)
+
+
+@wp.struct
+class Viewport:
+    width: int
+    height: int
+    tile: int                  # tile edge in pixels
+    tiles_x: int
+    tiles_y: int
+    guard_x: float             # guard band, NDC units (|x/w| beyond it needs clipping)
+    guard_y: float
+
+
+@wp.struct
+class Lighting:
+    eye: wp.vec3
+    forward: wp.vec3
+    ortho: int                 # 1: the view direction is -forward everywhere
+    ambient: wp.vec3           # Ia per channel, eq. (4)
+    light_pos: wp.array(dtype=wp.vec3)
+    light_rgb: wp.array(dtype=wp.vec3)     # I per channel
+    n_lights: int
+    atten: int                 # kernels.shading ATTEN_*
+    atten_k: float             # eq. (5)'s k
+
+
+@wp.struct
+class Materials:
+    ka: wp.array(dtype=float)
+    kd: wp.array(dtype=float)
+    ks: wp.array(dtype=float)
+    p: wp.array(dtype=float)
+
+
+@wp.struct
+class MeshArrays:
+    pos: wp.array(dtype=wp.vec3)           # world space
+    nrm: wp.array(dtype=wp.vec3)           # vertex normals, eq. (6)
+    col: wp.array(dtype=wp.vec3)           # surface colour C per vertex (RGB)
+    mat: wp.array(dtype=wp.int32)          # material index per vertex
+    faces: wp.array(dtype=wp.vec3i)        # raster triangles: the mesh's, then clipped pieces
+    face_src: wp.array(dtype=wp.int32)     # piece n_faces + k comes from face face_src[k]
+    n_faces: int                           # number of the mesh's own faces
+
+
+@wp.struct
+class ScreenVerts:
+    clip: wp.array(dtype=wp.vec4)
+    xy: wp.array(dtype=wp.vec2i)           # fixed-point pixel coordinates
+    z: wp.array(dtype=float)               # NDC depth
+    inv_w: wp.array(dtype=float)
+    code: wp.array(dtype=wp.int32)
+    i_front: wp.array(dtype=wp.vec3)       # Gouraud: intensity at the vertex, eq. (4)/(5)
+    i_back: wp.array(dtype=wp.vec3)        # ... for a face seen from behind (normal negated)
+
+
+@wp.func
+def outcode(c: wp.vec4, vp: Viewport) -> int:
+    """Bits of the frustum planes (and guard band) that clip-space point c lies outside."""
+    w = c[3]
+    code = 0
+    if c[0] < -w:
+        code = code | OUT_LEFT
+    if c[0] > w:
+        code = code | OUT_RIGHT
+    if c[1] < -w:
+        code = code | OUT_BOTTOM
+    if c[1] > w:
+        code = code | OUT_TOP
+    if c[2] > w:
+        code = code | OUT_FAR
+    if c[2] < -w or w <= 0.0:
+        code = code | OUT_NEAR
+    elif wp.abs(c[0]) > vp.guard_x * w or wp.abs(c[1]) > vp.guard_y * w:
+        code = code | OUT_GUARD
+    return code
+
+
+@wp.func
+def to_fixed(c: wp.vec4, vp: Viewport) -> wp.vec2i:
+    """Clip space → pixel coordinates (x right, y down) in 1/256 pixel, rounded."""
+    iw = 1.0 / c[3]
+    px = (c[0] * iw * 0.5 + 0.5) * float(vp.width)
+    py = (0.5 - c[1] * iw * 0.5) * float(vp.height)
+    return wp.vec2i(int(wp.round(px * SUB_F)), int(wp.round(py * SUB_F)))
+
+
+@wp.func
+def pixel_centre(i: int) -> wp.int64:
+    """Fixed-point coordinate of the centre of pixel i: (i + 0.5)·256."""
+    return wp.int64(i) * wp.int64(SUB) + wp.int64(HALF_SUB)
+
+
+@wp.func
+def edge_fn(a: wp.vec2i, b: wp.vec2i, px: wp.int64, py: wp.int64) -> wp.int64:
+    """Twice the signed area of (a, b, p): positive when p is inside for a clockwise
+    (on screen) triangle. Exact in 64 bits for coordinates below 2^28."""
+    return (wp.int64(b[0]) - wp.int64(a[0])) * (py - wp.int64(a[1])) - (
+        wp.int64(b[1]) - wp.int64(a[1])) * (px - wp.int64(a[0]))
+
+
+@wp.func
+def edge_threshold(a: wp.vec2i, b: wp.vec2i) -> wp.int64:
+    """Top-left rule: a centre on edge a→b (E = 0) is inside only for a top edge (horizontal,
+    running right) or a left edge (running up the screen); then E >= 0, else E >= 1."""
+    dx = b[0] - a[0]
+    dy = b[1] - a[1]
+    if dy < 0 or (dy == 0 and dx > 0):
+        return wp.int64(0)
+    return wp.int64(1)
+
+
+@wp.func
+def oriented(f: wp.vec3i, xy: wp.array(dtype=wp.vec2i)):
+    """The face's corners in the order whose edge functions are positive inside, twice its
+    area (> 0, or <= 0 if degenerate), and 1 if it is back-facing (clockwise on screen)."""
+    a = xy[f[0]]
+    b = xy[f[1]]
+    c = xy[f[2]]
+    area = edge_fn(a, b, wp.int64(c[0]), wp.int64(c[1]))
+    if area < wp.int64(0):      # counter-clockwise on screen: front-facing, swap to clockwise
+        return wp.vec3i(f[0], f[2], f[1]), -area, 0
+    return f, area, 1
+
+
+@wp.func
+def pixel_box(a: wp.vec2i, b: wp.vec2i, c: wp.vec2i, vp: Viewport) -> wp.vec4i:
+    """Inclusive range of pixels whose centres lie in the triangle's bounding box, clamped to
+    the viewport (x0 > x1 or y0 > y1 when empty)."""
+    lo_x = wp.min(wp.min(a[0], b[0]), c[0])
+    hi_x = wp.max(wp.max(a[0], b[0]), c[0])
+    lo_y = wp.min(wp.min(a[1], b[1]), c[1])
+    hi_y = wp.max(wp.max(a[1], b[1]), c[1])
+    x0 = wp.max((lo_x - HALF_SUB + SUB - 1) >> SUB_BITS, 0)
+    x1 = wp.min((hi_x - HALF_SUB) >> SUB_BITS, vp.width - 1)
+    y0 = wp.max((lo_y - HALF_SUB + SUB - 1) >> SUB_BITS, 0)
+    y1 = wp.min((hi_y - HALF_SUB) >> SUB_BITS, vp.height - 1)
+    return wp.vec4i(x0, y0, x1, y1)
+
+
+@wp.func
+def pixel_weights(a: wp.vec2i, b: wp.vec2i, c: wp.vec2i, area: wp.int64, x: int,
+                  y: int) -> wp.vec3:
+    """Screen-space barycentric weights of pixel (x, y)'s centre: eq. (7)–(9) in closed form."""
+    px = pixel_centre(x)
+    py = pixel_centre(y)
+    inv = 1.0 / float(area)
+    return wp.vec3(float(edge_fn(b, c, px, py)) * inv, float(edge_fn(c, a, px, py)) * inv,
+                   float(edge_fn(a, b, px, py)) * inv)
+
+
+@wp.func
+def perspective_weights(w: wp.vec3, iw0: float, iw1: float, iw2: float) -> wp.vec3:
+    """Screen-space weights → perspective-correct ones: w_i/w_clip,i renormalised."""
+    q = wp.vec3(w[0] * iw0, w[1] * iw1, w[2] * iw2)
+    return q / (q[0] + q[1] + q[2])
+
+
+@wp.func
+def shade_point(pos: wp.vec3, n: wp.vec3, colour: wp.vec3, ka: float, kd: float, ks: float,
+                p: float, lit: Lighting) -> wp.vec3:
+    """Eq. (4)/(5) in RGB: Ia·Ka·C + Σ_l I_l·(Kd·C·cos θ + Ks·cos^p α)·falloff.
+
+    Ka and Kd take the surface colour C per channel, Ks does not (highlights have the light's
+    colour); the light's I is per channel; falloff is eq. (5)'s 1/(R + k) or none.
+    """
+    to_eye = lit.eye - pos
+    eye_dist = wp.length(to_eye)
+    v = -lit.forward
+    if lit.ortho == 0:
+        v = to_eye / wp.max(eye_dist, 1.0e-20)
+    out = wp.cw_mul(lit.ambient, colour) * ka
+    for i in range(lit.n_lights):
+        d = lit.light_pos[i] - pos
+        dist = wp.length(d)
+        l = d / wp.max(dist, 1.0e-20)
+        m = reflection_model(n, l, v, 1.0, ks, p)          # (cos θ, Ks·cos^p α), eq. (3)
+        g = light_falloff(lit.atten, dist, eye_dist, lit.atten_k)
+        out = out + wp.cw_mul(lit.light_rgb[i], colour * (kd * m[0]) + wp.vec3(m[1])) * g
+    return out
+
+
+@wp.func
+def shade_vertex(mesh: MeshArrays, mats: Materials, lit: Lighting, i: int, sign: float) -> wp.vec3:
+    """Gouraud's first step: the intensity at vertex i with its vertex normal (times sign)."""
+    m = mesh.mat[i]
+    return shade_point(mesh.pos[i], mesh.nrm[i] * sign, mesh.col[i], mats.ka[m], mats.kd[m],
+                       mats.ks[m], mats.p[m], lit)
+
+
+@wp.func
+def shade_flat(mesh: MeshArrays, mats: Materials, lit: Lighting, face: int,
+               back: int) -> wp.vec3:
+    """Flat shading: one colour per face, the model at its centroid with its face normal."""
+    f = mesh.faces[face]
+    a = mesh.pos[f[0]]
+    b = mesh.pos[f[1]]
+    c = mesh.pos[f[2]]
+    n = wp.normalize(wp.cross(b - a, c - a))
+    if back == 1:
+        n = -n
+    col = (mesh.col[f[0]] + mesh.col[f[1]] + mesh.col[f[2]]) / 3.0
+    m = mesh.mat[f[0]]
+    return shade_point((a + b + c) / 3.0, n, col, mats.ka[m], mats.kd[m], mats.ks[m],
+                       mats.p[m], lit)
+
+
+@wp.func
+def blend3(w: wp.vec3, a: wp.vec3, b: wp.vec3, c: wp.vec3) -> wp.vec3:
+    return a * w[0] + b * w[1] + c * w[2]
+
+
+@wp.kernel
+def raster_vertices(mesh: MeshArrays, mats: Materials, lit: Lighting, vp: Viewport,
+                    mvp: wp.mat44, first: int, gouraud: int, sv: ScreenVerts):
+    """Clip coordinates, outcode, fixed-point screen position and (Gouraud) intensities."""
+    i = first + wp.tid()
+    p = mesh.pos[i]
+    c = mvp @ wp.vec4(p[0], p[1], p[2], 1.0)
+    code = outcode(c, vp)
+    sv.clip[i] = c
+    sv.code[i] = code
+    if (code & NEED_CLIP) == 0:
+        sv.xy[i] = to_fixed(c, vp)
+        sv.z[i] = c[2] / c[3]
+        sv.inv_w[i] = 1.0 / c[3]
+    if gouraud == 1:
+        sv.i_front[i] = shade_vertex(mesh, mats, lit, i, 1.0)
+        sv.i_back[i] = shade_vertex(mesh, mats, lit, i, -1.0)
+
+
+@wp.kernel
+def raster_project(vp: Viewport, first: int, sv: ScreenVerts):
+    """Screen position of vertices made by clipping (their clip coordinates are given)."""
+    i = first + wp.tid()
+    c = sv.clip[i]
+    sv.code[i] = outcode(c, vp)
+    sv.xy[i] = to_fixed(c, vp)
+    sv.z[i] = c[2] / c[3]
+    sv.inv_w[i] = 1.0 / c[3]
+
+
+@wp.kernel
+def raster_bin_count(faces: wp.array(dtype=wp.vec3i), sv: ScreenVerts, vp: Viewport, first: int,
+                     chunk: int, cull: int, clipped: int, state: wp.array(dtype=wp.int32),
+                     boxes: wp.array(dtype=wp.vec4i), counts: wp.array2d(dtype=wp.int32)):
+    """Classify triangle first + tid (reject / rasterize / clip) and count its tiles in row
+    ``chunk`` of counts. ``clipped`` = 1 for pieces made by clipping: never clipped again."""
+    t = first + wp.tid()
+    f = faces[t]
+    c0 = sv.code[f[0]]
+    c1 = sv.code[f[1]]
+    c2 = sv.code[f[2]]
+    state[t] = TRI_REJECT
+    if (c0 & c1 & c2) != 0 and clipped == 0:       # all outside one plane
+        return
+    if ((c0 | c1 | c2) & NEED_CLIP) != 0 and clipped == 0:
+        state[t] = TRI_CLIP
+        return
+    if sv.inv_w[f[0]] <= 0.0 or sv.inv_w[f[1]] <= 0.0 or sv.inv_w[f[2]] <= 0.0:
+        return
+    g, area, back = oriented(f, sv.xy)
+    if area <= wp.int64(0) or (cull == 1 and back == 1):
+        return
+    box = pixel_box(sv.xy[g[0]], sv.xy[g[1]], sv.xy[g[2]], vp)
+    if box[0] > box[2] or box[1] > box[3]:
+        return
+    state[t] = TRI_RASTER
+    boxes[t] = box
+    for ty in range(box[1] // vp.tile, box[3] // vp.tile + 1):
+        for tx in range(box[0] // vp.tile, box[2] // vp.tile + 1):
+            wp.atomic_add(counts, chunk, ty * vp.tiles_x + tx, 1)
+
+
+@wp.kernel
+def raster_bin_write(state: wp.array(dtype=wp.int32), boxes: wp.array(dtype=wp.vec4i),
+                     vp: Viewport, first: int, chunk: int, cursor: wp.array2d(dtype=wp.int32),
+                     bins: wp.array(dtype=wp.int32)):
+    """Append triangle first + tid to the list of every tile its pixel box touches."""
+    t = first + wp.tid()
+    if state[t] != TRI_RASTER:
+        return
+    box = boxes[t]
+    for ty in range(box[1] // vp.tile, box[3] // vp.tile + 1):
+        for tx in range(box[0] // vp.tile, box[2] // vp.tile + 1):
+            slot = wp.atomic_add(cursor, chunk, ty * vp.tiles_x + tx, 1)
+            bins[slot] = t
+
+
+@wp.kernel
+def raster_tiles(faces: wp.array(dtype=wp.vec3i), sv: ScreenVerts, boxes: wp.array(dtype=wp.vec4i),
+                 vp: Viewport, first: int, tile_start: wp.array(dtype=wp.int32),
+                 bins: wp.array(dtype=wp.int32), zbuf: wp.array2d(dtype=float),
+                 tri_id: wp.array2d(dtype=wp.int32)):
+    """Tile first + tid: z-buffer its triangles; the nearest triangle per pixel wins."""
+    tile = first + wp.tid()
+    x0 = (tile % vp.tiles_x) * vp.tile
+    y0 = (tile // vp.tiles_x) * vp.tile
+    x1 = wp.min(x0 + vp.tile, vp.width) - 1
+    y1 = wp.min(y0 + vp.tile, vp.height) - 1
+    for y in range(y0, y1 + 1):
+        for x in range(x0, x1 + 1):
+            zbuf[y, x] = DEPTH_CLEAR
+            tri_id[y, x] = -1
+    for k in range(tile_start[tile], tile_start[tile + 1]):
+        t = bins[k]
+        g, area, back = oriented(faces[t], sv.xy)
+        a = sv.xy[g[0]]
+        b = sv.xy[g[1]]
+        c = sv.xy[g[2]]
+        box = boxes[t]
+        bx0 = wp.max(box[0], x0)
+        by0 = wp.max(box[1], y0)
+        bx1 = wp.min(box[2], x1)
+        by1 = wp.min(box[3], y1)
+        px = pixel_centre(bx0)
+        py = pixel_centre(by0)
+        e0 = edge_fn(b, c, px, py)      # weight of a (times twice the area)
+        e1 = edge_fn(c, a, px, py)
+        e2 = edge_fn(a, b, px, py)
+        t0 = edge_threshold(b, c)
+        t1 = edge_threshold(c, a)
+        t2 = edge_threshold(a, b)
+        inv = 1.0 / float(area)
+        za = sv.z[g[0]] * inv
+        zb = sv.z[g[1]] * inv
+        zc = sv.z[g[2]] * inv
+        for y in range(by0, by1 + 1):
+            f0 = e0
+            f1 = e1
+            f2 = e2
+            for x in range(bx0, bx1 + 1):
+                if f0 >= t0 and f1 >= t1 and f2 >= t2:
+                    z = float(f0) * za + float(f1) * zb + float(f2) * zc
+                    zo = zbuf[y, x]
+                    if z >= -1.0 and z <= 1.0 and (z < zo or (z == zo and t < tri_id[y, x])):
+                        zbuf[y, x] = z
+                        tri_id[y, x] = t
+                f0 -= wp.int64(c[1] - b[1]) * wp.int64(SUB)
+                f1 -= wp.int64(a[1] - c[1]) * wp.int64(SUB)
+                f2 -= wp.int64(b[1] - a[1]) * wp.int64(SUB)
+            e0 += wp.int64(c[0] - b[0]) * wp.int64(SUB)
+            e1 += wp.int64(a[0] - c[0]) * wp.int64(SUB)
+            e2 += wp.int64(b[0] - a[0]) * wp.int64(SUB)
+
+
+@wp.kernel
+def raster_resolve(mesh: MeshArrays, mats: Materials, lit: Lighting, sv: ScreenVerts,
+                   vp: Viewport, first: int, mode: int, persp: int, background: wp.vec3,
+                   tri_id: wp.array2d(dtype=wp.int32), rgb: wp.array2d(dtype=wp.vec3),
+                   normal: wp.array2d(dtype=wp.vec3), depth: wp.array2d(dtype=float),
+                   face: wp.array2d(dtype=wp.int32)):
+    """Shade pixel first + tid from its visible triangle (flat, Gouraud or Phong)."""
+    i = first + wp.tid()
+    y = i // vp.width
+    x = i % vp.width
+    t = tri_id[y, x]
+    if t < 0:
+        rgb[y, x] = background
+        normal[y, x] = wp.vec3(0.0)
+        depth[y, x] = wp.inf
+        face[y, x] = -1
+        return
+    g, area, back = oriented(mesh.faces[t], sv.xy)
+    w = pixel_weights(sv.xy[g[0]], sv.xy[g[1]], sv.xy[g[2]], area, x, y)
+    wc = perspective_weights(w, sv.inv_w[g[0]], sv.inv_w[g[1]], sv.inv_w[g[2]])
+    if persp == 1:
+        w = wc
+    src = t
+    if t >= mesh.n_faces:
+        src = mesh.face_src[t - mesh.n_faces]
+    sign = 1.0 - 2.0 * float(back)
+    n = wp.normalize(blend3(w, mesh.nrm[g[0]], mesh.nrm[g[1]], mesh.nrm[g[2]])) * sign
+    pos = blend3(w, mesh.pos[g[0]], mesh.pos[g[1]], mesh.pos[g[2]])
+    if mode == SHADE_FLAT:
+        c = shade_flat(mesh, mats, lit, src, back)
+    elif mode == SHADE_GOURAUD:
+        if back == 1:
+            c = blend3(w, sv.i_back[g[0]], sv.i_back[g[1]], sv.i_back[g[2]])
+        else:
+            c = blend3(w, sv.i_front[g[0]], sv.i_front[g[1]], sv.i_front[g[2]])
+    else:
+        col = blend3(w, mesh.col[g[0]], mesh.col[g[1]], mesh.col[g[2]])
+        m = mesh.mat[g[0]]
+        c = shade_point(pos, n, col, mats.ka[m], mats.kd[m], mats.ks[m], mats.p[m], lit)
+    rgb[y, x] = c
+    normal[y, x] = n
+    depth[y, x] = wp.dot(blend3(wc, mesh.pos[g[0]], mesh.pos[g[1]], mesh.pos[g[2]]) - lit.eye,
+                         lit.forward)
+    face[y, x] = src
