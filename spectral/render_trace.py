@@ -107,6 +107,82 @@ def _passes(spp: int, target: int = 16) -> list[tuple[int, int]]:
     return [(s, min(s + per, spp)) for s in range(0, spp, per)]
 
 
+class Film:
+    """XYZ sums and sample counts per pixel, merged from tiles in a fixed order."""
+
+    def __init__(self, width: int, height: int):
+        self.sums = np.zeros((height, width, 3), np.float64)
+        self.count = np.zeros((height, width), np.int64)
+        self.rays = 0
+
+    def add(self, tile: tuple[int, int, int, int], xyz_sum: np.ndarray, samples: int,
+            rays: int = 0) -> None:
+        x, y, tw, th = tile
+        self.sums[y:y + th, x:x + tw] += xyz_sum
+        self.count[y:y + th, x:x + tw] += samples
+        self.rays += rays
+
+    def mean(self) -> np.ndarray:
+        return self.sums / np.maximum(self.count, 1)[..., None]
+
+
+class TileRenderer:
+    """A scene packed once on one device; renders (tile, sample range) work units.
+
+    A work unit's result depends only on the scene, the seed, the tile and the sample
+    range, so units can run in any order, on any thread, process or machine.
+    """
+
+    def __init__(self, loaded: LoadedScene, *, size: tuple[int, int] | None = None,
+                 spp: int | None = None, seed: int | None = None, device: str = "cpu",
+                 tile: int = TILE):
+        from spectral._warp import wp  # noqa: I001  (initialise quietly before the kernels)
+        from kernels.whitted import render_whitted
+        from spectral.pack import pack_scene
+
+        r = loaded.model.render
+        self.loaded = loaded
+        self.width, self.height = size or (r.width, r.height)
+        self.spp = int(spp or r.spp)
+        self.seed = int(r.seed if seed is None else seed)
+        self.device = device
+        _check_device(device)
+        self.packed = pack_scene(loaded, device=device, width=self.width, height=self.height,
+                                 seed=self.seed)
+        self._kernel = render_whitted
+        wp.load_module(render_whitted.module, device=device)
+        self.tiles = _tiles(self.width, self.height, tile)
+        self._bufs = [None] * len(self.tiles)
+
+    def run(self, k: int, s0: int, s1: int) -> tuple[np.ndarray, int]:
+        """XYZ sums (th, tw, 3) over samples [s0, s1) of tile k, and the rays cast."""
+        from spectral._warp import wp
+
+        x, y, tw, th = self.tiles[k]
+        if self._bufs[k] is None:
+            self._bufs[k] = (wp.zeros(tw * th, dtype=wp.vec3, device=self.device),
+                             wp.zeros(tw * th, dtype=int, device=self.device))
+        xyz_buf, ray_buf = self._bufs[k]
+        wp.launch(self._kernel, dim=tw * th, device=self.device,
+                  inputs=[self.packed.scene, self.packed.camera, x, y, tw, s0, s1, self.spp,
+                          xyz_buf, ray_buf])
+        return xyz_buf.numpy().reshape(th, tw, 3).astype(np.float64), int(ray_buf.numpy().sum())
+
+    def passes(self, spp_per_pass: int | None = None) -> list[tuple[int, int]]:
+        if spp_per_pass is None:
+            return _passes(self.spp)
+        return [(s, min(s + spp_per_pass, self.spp)) for s in range(0, self.spp, spp_per_pass)]
+
+    def result(self, film: Film, seconds: float, interrupted: bool = False,
+               **extra) -> "RenderResult":
+        r = self.loaded.model.render
+        return RenderResult(film.mean(), film.count.copy(), seconds, film.rays,
+                            self.loaded.model.scene.name or self.loaded.source, self.seed,
+                            r.exposure_stops, interrupted,
+                            {"device": self.device, "triangles": self.packed.n_triangles,
+                             **extra})
+
+
 def render(scene: LoadedScene | str | dict, *, spp: int | None = None,
            size: tuple[int, int] | None = None, seed: int | None = None,
            threads: int | None = None, device: str = "cpu", time_budget: float | None = None,
@@ -127,50 +203,21 @@ def render(scene: LoadedScene | str | dict, *, spp: int | None = None,
     progress
         Show a progress bar over passes (tqdm, on stderr).
     """
-    from spectral._warp import wp  # noqa: I001  (initialise quietly before the kernels)
-    from kernels.whitted import render_whitted
-    from spectral.pack import pack_scene
-
     loaded = scene if isinstance(scene, LoadedScene) else load_scene(scene, overrides)
-    r = loaded.model.render
-    width, height = size or (r.width, r.height)
-    spp = int(spp or r.spp)
-    seed = int(r.seed if seed is None else seed)
-    _check_device(device)
     t0 = time.perf_counter()
-    packed = pack_scene(loaded, device=device, width=width, height=height, seed=seed)
-    wp.load_module(render_whitted.module, device=device)
-
-    tiles = _tiles(width, height, tile)
-    bufs = [(wp.zeros(tw * th, dtype=wp.vec3, device=device),
-             wp.zeros(tw * th, dtype=int, device=device)) for (_, _, tw, th) in tiles]
-    film = np.zeros((height, width, 3), np.float64)
-    count = np.zeros((height, width), np.int64)
-    rays = 0
-    passes = _passes(spp) if spp_per_pass is None else [
-        (s, min(s + spp_per_pass, spp)) for s in range(0, spp, spp_per_pass)]
-
-    def run_tile(k: int, s0: int, s1: int):
-        x, y, tw, th = tiles[k]
-        xyz_buf, ray_buf = bufs[k]
-        wp.launch(render_whitted, dim=tw * th, device=device,
-                  inputs=[packed.scene, packed.camera, x, y, tw, s0, s1, spp, xyz_buf,
-                          ray_buf])
-        return k, xyz_buf.numpy().reshape(th, tw, 3), int(ray_buf.numpy().sum())
-
+    tr = TileRenderer(loaded, size=size, spp=spp, seed=seed, device=device, tile=tile)
+    film = Film(tr.width, tr.height)
+    passes = tr.passes(spp_per_pass)
     n_threads = threads or default_threads()
     interrupted = False
     bar = _progress(len(passes), progress, loaded.model.scene.name or loaded.source)
     pool = ThreadPoolExecutor(max_workers=n_threads)
     try:
         for s0, s1 in passes:
-            futures = [pool.submit(run_tile, k, s0, s1) for k in range(len(tiles))]
+            futures = [pool.submit(tr.run, k, s0, s1) for k in range(len(tr.tiles))]
             results = [f.result() for f in futures]
-            for k, xyz, nr in results:  # fixed order: the sum does not depend on timing
-                x, y, tw, th = tiles[k]
-                film[y:y + th, x:x + tw] += xyz
-                count[y:y + th, x:x + tw] += s1 - s0
-                rays += nr
+            for k, (xyz, nr) in enumerate(results):  # fixed order: independent of timing
+                film.add(tr.tiles[k], xyz, s1 - s0, nr)
             bar.update(1)
             if time_budget is not None and time.perf_counter() - t0 >= time_budget:
                 break
@@ -179,12 +226,7 @@ def render(scene: LoadedScene | str | dict, *, spp: int | None = None,
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
         bar.close()
-    seconds = time.perf_counter() - t0
-    xyz = film / np.maximum(count, 1)[..., None]
-    return RenderResult(xyz, count, seconds, rays, loaded.model.scene.name or loaded.source,
-                        seed, r.exposure_stops, interrupted,
-                        {"threads": n_threads, "device": device,
-                         "triangles": packed.n_triangles})
+    return tr.result(film, time.perf_counter() - t0, interrupted, threads=n_threads)
 
 
 def _check_device(device: str) -> None:
