@@ -90,6 +90,7 @@ class LightK:
     cos_outer: float
     cos_inner: float
     samples: int
+    shape: int           # beams: 0 round (radius), 1 slit (u = width vector, v = height vector)
 
 
 @wp.struct
@@ -149,3 +150,7 @@ class SceneK:
     seed: int
     cam_media: wp.vec4i               # media around the camera, outermost first
     cam_media_count: int
+    # Forward tracing: per-light wavelength CDFs (rows of 471 values over 1 nm bins) and the
+    # power-weighted CDF for choosing a light.
+    light_cdf: wp.array2d(dtype=float)
+    light_pick: wp.array(dtype=float)

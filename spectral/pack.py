@@ -100,6 +100,7 @@ class PackedScene:
     keep: list = field(default_factory=list)  # owners of device memory (mesh, arrays)
     n_triangles: int = 0
     spectra: SpectrumTableBuilder | None = None
+    emitted_power: float = 0.0        # Y-weighted power of all lights, for forward tracing
 
 
 def _rotation(matrix4: np.ndarray) -> tuple[np.ndarray, float]:
@@ -291,7 +292,7 @@ class _Packer:
         L = K.LightK()
         L.spectrum = self.spectrum_row(light.spectrum, "light")
         L.position = L.direction = L.u = L.v = wp.vec3(0.0)
-        L.radius, L.cos_outer, L.cos_inner, L.samples = 0.0, -1.0, -1.0, 1
+        L.radius, L.cos_outer, L.cos_inner, L.samples, L.shape = 0.0, -1.0, -1.0, 1, 0
         if isinstance(light, PointLight):
             L.kind, L.scale, L.position = K.LIGHT_POINT, light.intensity, _vec3(light.position)
         elif isinstance(light, SpotLight):
@@ -314,8 +315,17 @@ class _Packer:
         elif isinstance(light, BeamLight):
             d = np.asarray(light.direction, float)
             L.kind, L.scale, L.position = K.LIGHT_BEAM, light.power, _vec3(light.origin)
-            L.direction = _vec3(d / np.linalg.norm(d))
-            L.radius = light.radius
+            d = d / np.linalg.norm(d)
+            L.direction, L.radius = _vec3(d), light.radius
+            if light.shape == "slit":
+                right = np.cross(d, np.asarray(light.up, float))
+                if np.linalg.norm(right) < 1e-9:
+                    raise SceneError("up is parallel to the beam direction",
+                                     source=self.loaded.source, field=f"lights[{index}].up")
+                right /= np.linalg.norm(right)
+                L.shape = 1
+                L.u = _vec3(right * light.width)
+                L.v = _vec3(np.cross(right, d) * light.height)
         return L
 
 
@@ -366,6 +376,38 @@ def camera_media(pk: "_Packer", eye: np.ndarray) -> tuple[wp.vec4i, int]:
             found.append((-vol, i, pk.material_of(obj, i)))
     mats = [m for _, _, m in sorted(found)][:4]
     return wp.vec4i(*(mats + [-1] * (4 - len(mats)))), len(mats)
+
+
+def light_power(light) -> float:
+    """Emitted power (Y-weighted, spectra have unit luminance) a light sends into the scene;
+    0 for a directional light, which forward tracing does not emit from."""
+    if isinstance(light, PointLight):
+        return 4 * math.pi * light.intensity
+    if isinstance(light, SpotLight):
+        return light.intensity * 2 * math.pi * (1 - math.cos(math.radians(light.cone_deg)))
+    if isinstance(light, AreaLight):
+        if light.shape == "rect":
+            return light.radiance * math.pi * float(np.linalg.norm(np.cross(light.u, light.v)))
+        return light.radiance * math.pi * 4 * math.pi * light.radius ** 2
+    if isinstance(light, BeamLight):
+        return light.power
+    return 0.0
+
+
+def light_sampling_tables(rows: list[np.ndarray], lights: list, models: list):
+    """Per-light wavelength CDFs ∝ S(λ)·(x̄ + ȳ + z̄)(λ) over 1 nm bins, and the CDF for
+    picking a light in proportion to its power (forward tracing)."""
+    cmf = cmf_table().sum(axis=1)
+    cdfs = np.zeros((max(len(lights), 1), S.N_WAVELENGTHS), np.float64)
+    for i, L in enumerate(lights):
+        f = rows[L.spectrum] * cmf
+        bins = 0.5 * (f[1:] + f[:-1])
+        total = bins.sum()
+        cdfs[i, 1:] = np.cumsum(bins) / total if total > 0 else np.linspace(0, 1, len(bins))
+    power = np.array([light_power(m) for m in models] or [0.0])
+    pick = np.concatenate([[0.0], np.cumsum(power)])
+    pick = pick / pick[-1] if pick[-1] > 0 else pick
+    return cdfs, pick
 
 
 def _dummy(dtype, device, n=1):
@@ -455,6 +497,9 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
     elif bg.type == "image":
         sc.bg_kind, sc.bg_image = K.BG_IMAGE, pk.image(bg.file, "render.background.file")
 
+    cdfs, pick = light_sampling_tables(pk.spectra.rows, lights, list(model.lights))
+    sc.light_cdf = wp.array(cdfs.astype(np.float32), dtype=float, device=device)
+    sc.light_pick = wp.array(pick.astype(np.float32), dtype=float, device=device)
     sc.shapes = wp.array(shapes or [K.ShapeK()], dtype=K.ShapeK, device=device)
     sc.n_shapes = len(shapes)
     sc.materials = wp.array(pk.materials or [K.MaterialK()], dtype=K.MaterialK, device=device)
@@ -483,7 +528,8 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
     sc.seed = int(r.seed if seed is None else seed) & 0x7FFFFFFF
 
     cam = camera_struct(frame, r.filter)
-    return PackedScene(sc, cam, width, height, device, keep, n_tri, pk.spectra)
+    power = float(sum(light_power(m) for m in model.lights))
+    return PackedScene(sc, cam, width, height, device, keep, n_tri, pk.spectra, power)
 
 
 def camera_struct(frame, filter_name: str = "gaussian") -> K.CameraK:

@@ -155,9 +155,10 @@ class Material(Model):
     @model_validator(mode="after")
     def _energy(self) -> "Material":
         kd = self.kd if self.albedo is None else self.albedo / math.pi
-        total = self.ka + kd * math.pi + self.ks + self.kr + self.kt + self.retro
+        # Ka scales the ambient term, a stand-in for indirect light, not received light.
+        total = kd * math.pi + self.ks + self.kr + self.kt + self.retro
         if total > 1.0 + 1e-9:
-            warnings.warn(f"ka + kd·π + ks + kr + kt + retro = {total:.3f} > 1: the surface "
+            warnings.warn(f"kd·π + ks + kr + kt + retro = {total:.3f} > 1: the surface "
                           "reflects more light than it receives", SceneWarning, stacklevel=2)
         return self
 

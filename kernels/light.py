@@ -1,0 +1,343 @@
+"""Forward (light) tracing: photons from the lights, through specular chains, splatted into
+the camera's image where they meet a diffuse surface.
+
+This is the source text's forward tracing, built as light tracing (particle tracing with
+next-event estimation towards the camera). A photon carries four wavelengths drawn from the
+light's spectrum times the colour-matching functions (a hero and three companions, as on
+the camera side); at a dispersive refraction the companions are dropped and the hero keeps
+four times its weight. At each surface one event (mirror reflection, Fresnel reflection,
+refraction, absorption) is chosen with the probability averaged over the four wavelengths,
+and each wavelength's weight is corrected by its own probability over that average, which
+keeps every wavelength's estimate unbiased. Russian roulette ends long paths.
+
+Measurement: a photon of spectral power Φ arriving at a surface point x with BRDF f (for the
+model of eq. (2), f = Kd·C) adds to the pixel that sees x the radiance estimate
+Φ·f·cos θ_x / (r²·a·cos³ θ_c) (pinhole: r the distance to the eye, a the pixel's area on the
+image plane at unit distance, θ_c the angle off the optical axis), or Φ·f·cos θ_x / a
+(orthographic, a the pixel's area on the image plane): the pixel then holds the same mean
+radiance a camera ray would measure. Splats go into the launch's own film with atomic adds;
+a CPU launch runs its threads in order, so the result is reproducible.
+"""
+
+import warp as wp
+
+from kernels.optics import fresnel_conductor, reflect_dir, refract_dir
+from kernels.rng import rand01
+from kernels.scene_query import (absorption4, intersect_scene, material_ior4, max4,
+                                 medium_push, medium_remove, medium_top, offset_point,
+                                 shadow_transmittance, surface_colour)
+from kernels.shading import phong_cos_p, retro_cos_p
+from kernels.spectra import LAMBDA_MIN, N_HERO, N_LAMBDA, cmf_at, spectrum4
+from kernels.structs import (LIGHT_BEAM, LIGHT_POINT, LIGHT_RECT, LIGHT_SPHERE, LIGHT_SPOT,
+                             CameraK, LightK, MaterialK, SceneK)
+from kernels.whitted import fresnel4, is_dispersive
+
+MODE_LIGHT_ONLY = wp.constant(0)   # every light → ... → diffuse → eye path
+MODE_WITH_WHITTED = wp.constant(1)  # only paths with ≥ 1 event before the diffuse hit
+
+
+@wp.func
+def sample_bin(cdf: wp.array2d(dtype=float), row: int, u: float):
+    """λ from a light's CDF over 1 nm bins by binary search: (λ, pdf per nm)."""
+    lo = int(0)
+    hi = int(N_LAMBDA - 1)
+    for _k in range(10):
+        if hi - lo > 1:
+            mid = (lo + hi) / 2
+            if cdf[row, mid] <= u:
+                lo = mid
+            else:
+                hi = mid
+    c0 = cdf[row, lo]
+    width = cdf[row, lo + 1] - c0
+    if width <= 0.0:
+        return LAMBDA_MIN + float(lo) + 0.5, 0.0
+    return LAMBDA_MIN + float(lo) + (u - c0) / width, width
+
+
+@wp.func
+def sample_photon_wavelengths(sc: SceneK, light: int, u: float):
+    """Hero + 3 companions at u + i/4 in the light's sampling domain: (λ, pdf)."""
+    lam = wp.vec4(0.0)
+    pdf = wp.vec4(0.0)
+    for i in range(N_HERO):
+        ui = u + float(i) * 0.25
+        if ui >= 1.0:
+            ui -= 1.0
+        l, p = sample_bin(sc.light_cdf, light, ui)
+        lam[i] = l
+        pdf[i] = p
+    return lam, pdf
+
+
+@wp.func
+def uniform_sphere(u1: float, u2: float) -> wp.vec3:
+    z = 1.0 - 2.0 * u1
+    r = wp.sqrt(wp.max(0.0, 1.0 - z * z))
+    phi = 2.0 * wp.pi * u2
+    return wp.vec3(r * wp.cos(phi), z, r * wp.sin(phi))
+
+
+@wp.func
+def basis_around(n: wp.vec3):
+    a = wp.vec3(1.0, 0.0, 0.0)
+    if wp.abs(n[0]) > 0.9:
+        a = wp.vec3(0.0, 1.0, 0.0)
+    b1 = wp.normalize(wp.cross(n, a))
+    return b1, wp.cross(n, b1)
+
+
+@wp.func
+def cosine_hemisphere(n: wp.vec3, u1: float, u2: float) -> wp.vec3:
+    r = wp.sqrt(u1)
+    phi = 2.0 * wp.pi * u2
+    b1, b2 = basis_around(n)
+    return wp.normalize(b1 * (r * wp.cos(phi)) + b2 * (r * wp.sin(phi))
+                        + n * wp.sqrt(wp.max(0.0, 1.0 - u1)))
+
+
+@wp.func
+def emit_photon(L: LightK, u1: float, u2: float, u3: float, u4: float):
+    """Origin, direction and the light's geometric power factor G (Φ(λ) = G·scale·S(λ))
+    times any directional weight, for one photon of light L."""
+    if L.kind == LIGHT_POINT:
+        return L.position, uniform_sphere(u1, u2), 4.0 * wp.pi
+    if L.kind == LIGHT_SPOT:
+        cos_t = 1.0 - u1 * (1.0 - L.cos_outer)
+        sin_t = wp.sqrt(wp.max(0.0, 1.0 - cos_t * cos_t))
+        phi = 2.0 * wp.pi * u2
+        b1, b2 = basis_around(L.direction)
+        d = L.direction * cos_t + b1 * (sin_t * wp.cos(phi)) + b2 * (sin_t * wp.sin(phi))
+        f = float(1.0)
+        if cos_t < L.cos_inner:
+            x = (cos_t - L.cos_outer) / wp.max(L.cos_inner - L.cos_outer, 1.0e-9)
+            f = x * x * (3.0 - 2.0 * x)
+        return L.position, d, 2.0 * wp.pi * (1.0 - L.cos_outer) * f
+    if L.kind == LIGHT_RECT:
+        nc = wp.cross(L.u, L.v)
+        area = wp.length(nc)
+        n = nc / area
+        o = L.position + u1 * L.u + u2 * L.v
+        return offset_point(o, n, 1.0e-5), cosine_hemisphere(n, u3, u4), wp.pi * area
+    if L.kind == LIGHT_SPHERE:
+        n = uniform_sphere(u1, u2)
+        o = L.position + n * L.radius
+        return offset_point(o, n, 1.0e-5), cosine_hemisphere(n, u3, u4), \
+            wp.pi * 4.0 * wp.pi * L.radius * L.radius
+    if L.kind == LIGHT_BEAM:
+        if L.shape == 1:
+            return L.position + (u1 - 0.5) * L.u + (u2 - 0.5) * L.v, L.direction, 1.0
+        b1, b2 = basis_around(L.direction)
+        r = L.radius * wp.sqrt(u1)
+        phi = 2.0 * wp.pi * u2
+        return L.position + b1 * (r * wp.cos(phi)) + b2 * (r * wp.sin(phi)), L.direction, 1.0
+    return L.position, L.direction, 0.0
+
+
+@wp.func
+def camera_splat(cam: CameraK, p: wp.vec3):
+    """Pixel index of p and the factor 1/(r²·a·cos³θ_c) (pinhole) or 1/a (orthographic),
+    with the unit direction from p to the camera and its length; pixel −1 when p is not seen."""
+    pw = 2.0 * cam.tan_half_fov * cam.aspect / float(cam.width)
+    ph = 2.0 * cam.tan_half_fov / float(cam.height)
+    rel = p - cam.eye
+    z = wp.dot(rel, cam.forward)
+    x = wp.dot(rel, cam.right)
+    y = wp.dot(rel, cam.up)
+    if z <= 0.0:
+        return int(-1), 0.0, wp.vec3(0.0), 0.0
+    sx = float(0.0)
+    sy = float(0.0)
+    factor = float(0.0)
+    to_cam = wp.vec3(0.0)
+    dist = float(0.0)
+    if cam.kind == 1:
+        sx = x / (cam.half_height * cam.aspect)
+        sy = y / cam.half_height
+        a = (2.0 * cam.half_height * cam.aspect / float(cam.width)) * \
+            (2.0 * cam.half_height / float(cam.height))
+        factor = 1.0 / a
+        to_cam = -cam.forward
+        dist = z
+    else:
+        sx = x / (z * cam.tan_half_fov * cam.aspect)
+        sy = y / (z * cam.tan_half_fov)
+        dist = wp.length(rel)
+        to_cam = -rel / dist
+        cos_c = z / dist
+        factor = 1.0 / (dist * dist * pw * ph * cos_c * cos_c * cos_c)
+    px = int(wp.floor((sx + 1.0) * 0.5 * float(cam.width)))
+    py = int(wp.floor((1.0 - sy) * 0.5 * float(cam.height)))
+    if px < 0 or py < 0 or px >= cam.width or py >= cam.height:
+        return int(-1), 0.0, to_cam, dist
+    return py * cam.width + px, factor, to_cam, dist
+
+
+@wp.func
+def surface_brdf(m: MaterialK, C: wp.vec4, n: wp.vec3, wi: wp.vec3, wo: wp.vec3) -> wp.vec4:
+    """The model of eq. (1)–(2) as a BRDF per unit irradiance: Kd·C + (Ks·cos^p α + retro)/cos θ_i
+    (eq. (1) has no cos θ_i, eq. (2) has)."""
+    cos_i = wp.dot(n, wi)
+    if cos_i <= 0.0:
+        return wp.vec4(0.0)
+    spec = m.ks * phong_cos_p(n, wi, wo, m.p) + m.retro * retro_cos_p(wi, wo, m.retro_p)
+    return C * m.kd + wp.vec4(spec / cos_i)
+
+
+@wp.func
+def splat_xyz(sc: SceneK, lam: wp.vec4, w: wp.vec4) -> wp.vec3:
+    xyz = wp.vec3(0.0)
+    for i in range(N_HERO):
+        if w[i] != 0.0:
+            xyz += cmf_at(sc.cmf, lam[i]) * w[i]
+    return xyz / (float(N_HERO) * sc.cmf_norm)
+
+
+@wp.func
+def deposit(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), m: MaterialK,
+            p: wp.vec3, ng: wp.vec3, ns: wp.vec3, wi: wp.vec3, uv: wp.vec2, lam: wp.vec4,
+            w: wp.vec4) -> int:
+    """Next-event estimate towards the camera; returns 1 if a shadow ray was cast."""
+    pix, factor, to_cam, dist = camera_splat(cam, p)
+    if pix < 0 or wp.dot(to_cam, ng) <= 0.0:
+        return 0
+    T = shadow_transmittance(sc, offset_point(p, ng, sc.ray_eps), to_cam, dist * (1.0 - 1.0e-5))
+    if T <= 0.0:
+        return 1
+    C = surface_colour(sc, m, uv, lam)
+    f = surface_brdf(m, C, ns, wi, to_cam)
+    cos_x = wp.max(wp.dot(ns, to_cam), 0.0)
+    wp.atomic_add(film, pix, splat_xyz(sc, lam, wp.cw_mul(w, f) * (cos_x * factor * T)))
+    return 1
+
+
+@wp.func
+def choose_light(sc: SceneK, u: float):
+    """A light index by the power-weighted CDF, and its probability."""
+    idx = int(0)
+    for i in range(sc.n_lights):
+        if u >= sc.light_pick[i]:
+            idx = i
+    return idx, sc.light_pick[idx + 1] - sc.light_pick[idx]
+
+
+@wp.func
+def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o0: wp.vec3,
+                      d0: wp.vec3, w0: wp.vec4, lam: wp.vec4, k: int, mode: int) -> int:
+    o = o0
+    d = d0
+    w = w0
+    w_start = max4(w0)
+    media = wp.vec4i(-1, -1, -1, -1)  # photons start in the vacuum around everything
+    mc = int(0)
+    single = int(0)
+    rays = int(0)
+    for depth in range(sc.max_depth + 1):
+        hit = intersect_scene(sc, o, d, 1.0e30)
+        rays += 1
+        if hit.found == 0 or hit.light >= 0:
+            return rays
+        cur = medium_top(media, mc)
+        w = wp.cw_mul(w, absorption4(sc, cur, lam, hit.t))
+        m = sc.materials[hit.material]
+        front = wp.dot(d, hit.ng) < 0.0
+        ng = hit.ng
+        ns = hit.ns
+        if not front:
+            ng = -ng
+            ns = -ns
+        if wp.dot(ns, d) >= 0.0:
+            ns = ng
+        if (m.kd > 0.0 or m.ks > 0.0 or m.retro > 0.0) and (mode == MODE_LIGHT_ONLY or depth > 0):
+            rays += deposit(sc, cam, film, m, hit.p, ng, ns, -d, hit.uv, lam, w)
+        # One specular event (or absorption), chosen by the mean probability over λ.
+        cos_i = wp.clamp(-wp.dot(d, ns), 0.0, 1.0)
+        n_i = material_ior4(sc, cur, lam)
+        p_mirror = wp.vec4(0.0)
+        if m.kr > 0.0:
+            p_mirror = spectrum4(sc.spectra, m.reflect, lam) * m.kr
+            if m.cond_n >= 0:
+                cn = spectrum4(sc.spectra, m.cond_n, lam)
+                ck = spectrum4(sc.spectra, m.cond_k, lam)
+                for i in range(N_HERO):
+                    p_mirror[i] = p_mirror[i] * fresnel_conductor(cos_i, cn[i] / n_i[i],
+                                                                  ck[i] / n_i[i])
+        n_t = n_i
+        media_t = media
+        mc_t = mc
+        if hit.closed != 0 and m.kt > 0.0:
+            if front:
+                n_t = material_ior4(sc, hit.material, lam)
+                media_t, mc_t = medium_push(media, mc, hit.material)
+            else:
+                media_t, mc_t = medium_remove(media, mc, hit.material)
+                n_t = material_ior4(sc, medium_top(media_t, mc_t), lam)
+        eta = wp.cw_div(n_t, n_i)
+        R = wp.vec4(0.0)
+        if sc.fresnel_split != 0 and m.fresnel != 0:
+            R = fresnel4(cos_i, eta)
+        p_fres = R * m.kt
+        p_trans = (wp.vec4(1.0) - R) * m.kt
+        if single != 0:
+            p_mirror = wp.vec4(p_mirror[0], 0.0, 0.0, 0.0)
+            p_fres = wp.vec4(p_fres[0], 0.0, 0.0, 0.0)
+            p_trans = wp.vec4(p_trans[0], 0.0, 0.0, 0.0)
+        nw = float(N_HERO)
+        if single != 0:
+            nw = 1.0
+        q_m = (p_mirror[0] + p_mirror[1] + p_mirror[2] + p_mirror[3]) / nw
+        q_f = (p_fres[0] + p_fres[1] + p_fres[2] + p_fres[3]) / nw
+        q_t = (p_trans[0] + p_trans[1] + p_trans[2] + p_trans[3]) / nw
+        u = rand01(sc.seed, k, 2 + depth, 0)
+        r_dir = reflect_dir(d, ns)
+        if wp.dot(r_dir, ng) <= 0.0:
+            r_dir = reflect_dir(d, ng)
+        if u < q_m + q_f:
+            # mirror or Fresnel reflection: same direction, same medium
+            qr = q_m + q_f
+            w = wp.cw_mul(w, p_mirror + p_fres) / qr
+            o = offset_point(hit.p, ng, sc.ray_eps)
+            d = r_dir
+        elif u < q_m + q_f + q_t:
+            w = wp.cw_mul(w, p_trans) / q_t
+            if single == 0 and is_dispersive(eta) != 0:
+                w = wp.vec4(float(N_HERO) * w[0], 0.0, 0.0, 0.0)
+                single = 1
+            ok, t_dir = refract_dir(d, ns, eta[0])
+            if not ok:
+                return rays
+            o = offset_point(hit.p, -ng, sc.ray_eps)
+            d = t_dir
+            media = media_t
+            mc = mc_t
+        else:
+            return rays  # absorbed, or ended at a diffuse surface (diffuse lit only by lights)
+        if depth >= 3:
+            q = wp.clamp(max4(w) / wp.max(w_start, 1.0e-30), 0.05, 1.0)
+            if rand01(sc.seed, k, 2 + depth, 1) >= q:
+                return rays
+            w = w / q
+    return rays
+
+
+@wp.kernel
+def trace_photons(sc: SceneK, cam: CameraK, first: int, n_total: int, mode: int,
+                  film: wp.array(dtype=wp.vec3), out_rays: wp.array(dtype=int)):
+    """One photon per thread: photon index first + tid of n_total."""
+    tid = wp.tid()
+    k = first + tid
+    li, p_light = choose_light(sc, rand01(sc.seed, k, 1, 0))
+    if p_light <= 0.0:
+        return
+    L = sc.lights[li]
+    o, d, g = emit_photon(L, rand01(sc.seed, k, 1, 1), rand01(sc.seed, k, 1, 2),
+                          rand01(sc.seed, k, 1, 3), rand01(sc.seed, k, 1, 4))
+    lam, pdf = sample_photon_wavelengths(sc, li, (float(k % 65536) + rand01(sc.seed, k, 1, 5))
+                                         / 65536.0)
+    S = spectrum4(sc.spectra, L.spectrum, lam)
+    w = wp.vec4(0.0)
+    for i in range(N_HERO):
+        if pdf[i] > 0.0:
+            w[i] = g * L.scale * S[i] / (pdf[i] * p_light * float(n_total))
+    rays = trace_photon_path(sc, cam, film, o, d, w, lam, k, mode)
+    out_rays[tid] = rays
