@@ -120,14 +120,15 @@ def is_dispersive(eta: wp.vec4) -> int:
 
 @wp.func
 def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int,
-                  sample: int):
-    """Radiance along one camera ray at four wavelengths, and the number of rays cast."""
-    so = wp.zeros(shape=STACK, dtype=wp.vec3)
-    sd = wp.zeros(shape=STACK, dtype=wp.vec3)
-    st = wp.zeros(shape=STACK, dtype=wp.vec4)
-    smed = wp.zeros(shape=STACK, dtype=wp.vec4i)
-    sint = wp.zeros(shape=STACK, dtype=wp.vec3i)   # (depth, media count, hero only)
-    slen = wp.zeros(shape=STACK, dtype=float)      # path length from the eye, for eq. (5)
+                  sample: int, so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3),
+                  st: wp.array(dtype=wp.vec4), smed: wp.array(dtype=wp.vec4i),
+                  sint: wp.array(dtype=wp.vec3i), slen: wp.array(dtype=float)):
+    """Radiance along one camera ray at four wavelengths, and the number of rays cast.
+
+    The branch stack (origin, direction, throughput, media, (depth, media count, hero only),
+    path length from the eye for eq. (5)) is a set of local arrays the caller allocates once
+    per thread: zeroing them for every sample would cost more than the rays.
+    """
     so[0] = o0
     sd[0] = d0
     st[0] = wp.vec4(1.0)
@@ -270,12 +271,18 @@ def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: 
     rotl = hash4(sc.seed, pixel, 7, 3)
     acc = wp.vec3(0.0)
     rays = int(0)
+    so = wp.zeros(shape=STACK, dtype=wp.vec3)
+    sd = wp.zeros(shape=STACK, dtype=wp.vec3)
+    st = wp.zeros(shape=STACK, dtype=wp.vec4)
+    smed = wp.zeros(shape=STACK, dtype=wp.vec4i)
+    sint = wp.zeros(shape=STACK, dtype=wp.vec3i)
+    slen = wp.zeros(shape=STACK, dtype=float)
     for s in range(s0, s1):
         off = filter_offset(cam.filter, lattice1(s, rot1, R2_A1), lattice1(s, rot2, R2_A2))
         lam = sample_wavelengths(stratified1(s, spp, rotl, rand01(sc.seed, pixel, s, 6)))
         o, d = camera_ray(cam, float(px) + 0.5 + off[0], float(py) + 0.5 + off[1],
                           rand01(sc.seed, pixel, s, 4), rand01(sc.seed, pixel, s, 5))
-        L, r = trace_whitted(sc, o, d, lam, pixel, s)
+        L, r = trace_whitted(sc, o, d, lam, pixel, s, so, sd, st, smed, sint, slen)
         acc += radiance_to_xyz(sc.cmf, lam, L, sc.cmf_norm)
         rays += r
     out_xyz[tid] = acc

@@ -66,7 +66,29 @@ def _add(p: argparse.ArgumentParser) -> None:
     p.add_argument("--exposure", type=float, default=None, help="exposure in stops")
     p.add_argument("--integrator", choices=["whitted", "light", "both"], default=None,
                    help="backward (whitted), forward (light) or both; default from the scene")
+    p.add_argument("--photons", type=positive_int,
+                   help="photons for light tracing (integrator light or both)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    g = p.add_argument_group("distributed renders, animations and checkpoints")
+    g.add_argument("--distributed", action="store_true",
+                   help="run the work units (tiles x passes) as tasks on Dask distributed: "
+                        "a LocalCluster of worker processes here, or --scheduler")
+    g.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                   help="address of a running Dask scheduler (implies --distributed)")
+    g.add_argument("--workers", type=positive_int, default=None,
+                   help="worker processes of the LocalCluster (default: one per core)")
+    g.add_argument("--frames", type=positive_int, default=None,
+                   help="render an animation of N frames (with --sweep): numbered PNGs "
+                        "and a GIF beside the output")
+    g.add_argument("--sweep", default=None, metavar="SPEC",
+                   help="what changes per frame: camera-orbit:DEG | "
+                        "rotate:OBJINDEX:AXIS:DEG | wavelength:START:END[:LIGHT]")
+    g.add_argument("--checkpoint", nargs="?", const="", default=None, metavar="PATH",
+                   help="write the film to PATH (default: the output with .ckpt) every "
+                        "few seconds and when stopped")
+    g.add_argument("--resume", action="store_true",
+                   help="continue from the checkpoint to the image an uninterrupted render "
+                        "gives")
 
 
 @command("render", "render a scene (Whitted backward tracing; light tracing where the scene "
@@ -84,9 +106,15 @@ def _run(args) -> int:
     out = Path(args.output) if args.output else Path("results") / f"{name}.png"
     if out.suffix.lower() != ".png":
         raise UserError(f"-o {out}: the output must be a .png file")
-    render = _integrator(scene.model.render.integrator)
-    result = render(scene, spp=args.spp, size=args.size, seed=args.seed, threads=args.threads,
-                    device=args.device, time_budget=args.time_budget, progress=not args.quiet)
+    if (args.distributed or args.scheduler or args.frames or args.sweep
+            or args.checkpoint is not None or args.resume or args.workers):
+        return _run_extended(args, scene, out)
+    from spectral.render_light import render_combined
+
+    result = render_combined(scene, integrator=scene.model.render.integrator, spp=args.spp,
+                             photons=args.photons, size=args.size, seed=args.seed,
+                             threads=args.threads, device=args.device,
+                             time_budget=args.time_budget, progress=not args.quiet)
     paths = result.save(out)
     m = result.metadata()
     state = " (interrupted: image of the samples done so far)" if result.interrupted else ""
@@ -95,11 +123,62 @@ def _run(args) -> int:
     return 0
 
 
-def _integrator(name: str):
-    if name == "whitted":
+def _run_extended(args, scene, out: Path) -> int:
+    """--distributed, --frames/--sweep and --checkpoint/--resume (spectral.distributed,
+    spectral.animate, spectral.checkpoint)."""
+    distributed = bool(args.distributed or args.scheduler)
+    if args.workers and not distributed:
+        raise UserError("--workers sizes the LocalCluster of --distributed")
+    if scene.model.render.integrator != "whitted":
+        raise UserError(f"--distributed, --frames and --checkpoint render the whitted "
+                        f"integrator (this scene asks for {scene.model.render.integrator!r}; "
+                        "add --integrator whitted)")
+    report = sys.stderr if args.quiet else sys.stdout
+    if args.frames or args.sweep:
+        if not (args.frames and args.sweep):
+            raise UserError("--frames N and --sweep SPEC go together")
+        if args.checkpoint is not None or args.resume:
+            raise UserError("--checkpoint/--resume apply to a still render, not to --frames")
+        if args.time_budget is not None:
+            raise UserError("--time applies to a still render, not to --frames")
+        from spectral.animate import render_animation
+
+        def shown(i, path):
+            if not args.quiet:
+                print(f"frame {i + 1}/{args.frames}: {path}", file=sys.stdout)
+
+        res = render_animation(scene, args.frames, args.sweep, out, spp=args.spp,
+                               size=args.size, seed=args.seed, threads=args.threads,
+                               device=args.device, progress=False, distributed=distributed,
+                               scheduler=args.scheduler, workers=args.workers,
+                               on_frame=shown)
+        extra = f", {res.mp4}" if res.mp4 else ""
+        print(f"{res.gif}{extra}: {len(res.frames)} frames ({res.frames[0].name} ...), "
+              f"{res.seconds:.2f} s, {res.rays:,} rays", file=report)
+        return 0
+    ckpt = None
+    if args.checkpoint is not None or args.resume:
+        ckpt = Path(args.checkpoint) if args.checkpoint else out.with_suffix(".ckpt")
+    if distributed:
+        from spectral.distributed import render_distributed
+
+        result = render_distributed(scene, scheduler=args.scheduler, workers=args.workers,
+                                    spp=args.spp, size=args.size, seed=args.seed,
+                                    device=args.device, time_budget=args.time_budget,
+                                    progress=not args.quiet, checkpoint=ckpt,
+                                    resume=args.resume)
+    else:
         from spectral.render_trace import render
 
-        return render
-    from spectral.render_light import render_combined
-
-    return lambda scene, **kw: render_combined(scene, integrator=name, **kw)
+        result = render(scene, spp=args.spp, size=args.size, seed=args.seed,
+                        threads=args.threads, device=args.device,
+                        time_budget=args.time_budget, progress=not args.quiet,
+                        checkpoint=ckpt, resume=args.resume)
+    paths = result.save(out)
+    m = result.metadata()
+    state = " (interrupted: image of the samples done so far)" if result.interrupted else ""
+    how = f", distributed over {m['workers']} workers" if distributed else ""
+    kept = f", checkpoint {ckpt}" if ckpt else ""
+    print(f"{paths[0]}: {m['width']}x{m['height']}, {m['spp']} spp, {m['seconds']:.2f} s, "
+          f"{m['rays_traced']:,} rays{how}{kept}{state}", file=report)
+    return 0
