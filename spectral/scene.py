@@ -461,23 +461,15 @@ class Scene(Model):
     lights: list[SceneLight] = []
     objects: list[SceneObject] = []
 
-    @model_validator(mode="after")
-    def _refs(self) -> "Scene":
+    def unknown_material(self) -> tuple[int, str] | None:
+        """(object index, name) of the first object naming an undefined material."""
         for i, obj in enumerate(self.objects):
             if isinstance(obj.material, str) and obj.material not in self.materials:
-                known = ", ".join(sorted(self.materials)) or "none defined"
-                raise _FieldError(("objects", i, "material"),
-                                  f"unknown material {obj.material!r} (known: {known})")
-        return self
+                return i, obj.material
+        return None
 
     def material_of(self, obj) -> Material:
         return self.materials[obj.material] if isinstance(obj.material, str) else obj.material
-
-
-class _FieldError(ValueError):
-    def __init__(self, loc: tuple, msg: str):
-        self.loc = loc
-        super().__init__(msg)
 
 
 # --------------------------------------------------------------------------- loading
@@ -504,6 +496,7 @@ def _loc_to_str(loc: tuple) -> str:
         if isinstance(part, int):
             out += f"[{part}]"
         elif part in _TAGS or part.startswith(("function-", "literal[", "float", "str",
+                                                "constrained-", "bool", "json-or-python",
                                                 "dict[", "tuple[", "list[", "int",
                                                 "SpectrumTable", "lax-or-strict")):
             continue
@@ -523,14 +516,23 @@ def _message(err: dict) -> str:
         return f"unknown key (value {value!r})"
     if kind == "missing":
         return "missing required field"
+    if kind == "union_tag_invalid":
+        ctx = err.get("ctx", {})
+        return f"unknown type {ctx.get('tag')!r} (expected one of {ctx.get('expected_tags')})"
     msg = msg.removeprefix("Value error, ")
     shown = repr(value) if not isinstance(value, dict) else "{...}"
     return f"{msg} (got {shown})"
 
 
+def _is_type_mismatch(err: dict) -> bool:
+    t = err["type"]
+    return t.endswith(("_type", "_parsing")) or t in ("literal_error", "is_instance_of")
+
+
 def _pick(errors: list[dict]) -> dict:
-    # A union reports one error per alternative; the most specific (deepest) is the useful one.
-    return max(errors, key=lambda e: (e["type"] != "literal_error", len(e["loc"])))
+    # A union reports one error per alternative. The useful one is the alternative whose
+    # type matched the input but whose value did not; then the most specific (deepest).
+    return max(errors, key=lambda e: (not _is_type_mismatch(e), len(e["loc"])))
 
 
 def parse_scene(data: dict, source: str = "<dict>", base_dir: Path | None = None,
@@ -550,9 +552,15 @@ def parse_scene(data: dict, source: str = "<dict>", base_dir: Path | None = None
         first = errs[0]
         same = [e for e in errs if e["loc"][:2] == first["loc"][:2]]
         e = _pick(same)
-        raise SceneError(_message(e), source=source, field=_loc_to_str(e["loc"])) from None
-    except _FieldError as exc:  # pragma: no cover - pydantic wraps it; kept for safety
-        raise SceneError(str(exc), source=source, field=_loc_to_str(exc.loc)) from None
+        field = _loc_to_str(e["loc"])
+        if e["type"] == "union_tag_invalid":
+            field += "." + str(e.get("ctx", {}).get("discriminator", "type")).strip("'")
+        raise SceneError(_message(e), source=source, field=field) from None
+    bad = model.unknown_material()
+    if bad is not None:
+        known = ", ".join(sorted(model.materials)) or "none defined"
+        raise SceneError(f"unknown material {bad[1]!r} (known: {known})", source=source,
+                         field=f"objects[{bad[0]}].material")
     loaded = LoadedScene(model, source, base)
     if check_files:
         _check_files(loaded)
