@@ -103,8 +103,16 @@ def _tiles(width: int, height: int, tile: int) -> list[tuple[int, int, int, int]
 
 
 def _passes(spp: int, target: int = 16) -> list[tuple[int, int]]:
-    per = max(1, -(-spp // target))
-    return [(s, min(s + per, spp)) for s in range(0, spp, per)]
+    """Sample ranges of the progressive passes: 1, 1, 2, 4, ... samples, doubling up to
+    spp/target, so the first image comes at once and a long render has ~target passes."""
+    cap = max(1, -(-spp // target))
+    out, s, size = [], 0, 1
+    while s < spp:
+        out.append((s, min(s + size, spp)))
+        s = out[-1][1]
+        if len(out) > 1:
+            size = min(2 * size, cap)
+    return out
 
 
 class Film:
@@ -187,7 +195,8 @@ def render(scene: LoadedScene | str | dict, *, spp: int | None = None,
            size: tuple[int, int] | None = None, seed: int | None = None,
            threads: int | None = None, device: str = "cpu", time_budget: float | None = None,
            progress: bool = False, tile: int = TILE, overrides: dict | None = None,
-           spp_per_pass: int | None = None) -> RenderResult:
+           spp_per_pass: int | None = None, checkpoint: str | Path | None = None,
+           resume: bool = False, checkpoint_every: float = 5.0) -> RenderResult:
     """Render ``scene`` (a :class:`LoadedScene`, a TOML path, a built-in name or a dict).
 
     Parameters
@@ -202,7 +211,24 @@ def render(scene: LoadedScene | str | dict, *, spp: int | None = None,
         Seconds; stop after the pass in which it runs out, keeping the samples done.
     progress
         Show a progress bar over passes (tqdm, on stderr).
+    checkpoint
+        A file to write the film's sums and sample counts to, atomically, every
+        ``checkpoint_every`` seconds and when the render ends or is stopped
+        (:mod:`spectral.checkpoint`). An existing file is refused unless ``resume``.
+    resume
+        Continue from ``checkpoint``: the result is the image an uninterrupted render gives,
+        bit for bit (passes in flight when it stopped are redone).
+    checkpoint_every
+        Seconds between checkpoint writes (0: after every pass).
     """
+    if checkpoint is not None or resume:
+        from spectral.checkpoint import render_checkpointed
+
+        return render_checkpointed(scene, checkpoint=checkpoint, resume=resume,
+                                   checkpoint_every=checkpoint_every, spp=spp, size=size,
+                                   seed=seed, threads=threads, device=device,
+                                   time_budget=time_budget, progress=progress, tile=tile,
+                                   overrides=overrides, spp_per_pass=spp_per_pass)
     loaded = scene if isinstance(scene, LoadedScene) else load_scene(scene, overrides)
     t0 = time.perf_counter()
     tr = TileRenderer(loaded, size=size, spp=spp, seed=seed, device=device, tile=tile)
