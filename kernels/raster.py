@@ -1,20 +1,22 @@
 """Triangle rasterization with flat, Gouraud and Phong shading (Warp kernels).
 
-The pipeline of the source text, sections 2–3, in five kernels:
+The pipeline of the source text, sections 2–3, in six kernels:
 
 1. ``raster_vertices`` — model-view-projection to clip space, snapping to the fixed-point
    screen grid, and for Gouraud the intensity at every vertex by the reflection model
    eq. (1)–(5) (``kernels.shading``) with the vertex normal of eq. (6);
-2. ``raster_bin_count`` — per triangle: trivial reject, back-face culling, the pixel box, and
-   the number of screen tiles it touches (triangles that cross the near plane or the guard
-   band are flagged for clipping in clip space by the host);
-3. ``raster_bin_write`` — the triangle's index into the list of each tile it touches;
-4. ``raster_tiles`` — one thread per screen tile walks its triangles: fill rule, z-buffer.
-   Each pixel belongs to exactly one tile and so to one thread: no two triangles write a
-   pixel at once, and the image does not depend on the number of threads or tiles;
-5. ``raster_resolve`` — one thread per pixel shades the visible triangle there: flat (one
-   colour per face from its face normal), Gouraud (vertex intensities interpolated) or Phong
-   (normal interpolated, renormalised, the model evaluated per pixel).
+2. ``raster_bin_count`` — per triangle: trivial reject, back-face culling, the pixel box, the
+   number of screen tiles it touches; a triangle that crosses the near plane (or the guard
+   band) is listed for the host, which clips it in clip space; its pieces come back here;
+3. ``raster_project`` — screen positions of the vertices that clipping made;
+4. ``raster_bin_write`` — each drawn triangle into the list of every tile it touches;
+5. ``raster_tiles`` — one thread per screen tile walks its triangles: fill rule, z-buffer;
+6. ``raster_shade`` — one thread per tile shades each pixel from its visible triangle: flat
+   (one colour per face from its face normal), Gouraud (vertex intensities interpolated) or
+   Phong (normal interpolated, renormalised, the model evaluated per pixel).
+
+Each pixel belongs to exactly one tile and so to one thread: no two triangles write a pixel at
+once, and the image does not depend on the number of threads or tiles.
 
 Interpolation. The text fills a triangle along scanlines: the end values of a scanline are
 interpolated along the edges in Y (eq. 9), then along the scanline in X (eq. 7–8). Both steps
@@ -52,27 +54,26 @@ SHADE_FLAT = wp.constant(0)
 SHADE_GOURAUD = wp.constant(1)
 SHADE_PHONG = wp.constant(2)
 
-# Outcodes of a clip-space point. NEED_CLIP planes are the ones the rasterizer cannot take
-# (behind the near plane, or so far off screen that fixed point would overflow).
+# Outcodes of a clip-space point: the frustum planes it lies outside of.
 OUT_LEFT = wp.constant(1)
 OUT_RIGHT = wp.constant(2)
 OUT_BOTTOM = wp.constant(4)
 OUT_TOP = wp.constant(8)
 OUT_FAR = wp.constant(16)
 OUT_NEAR = wp.constant(32)
-OUT_GUARD = wp.constant(64)
-NEED_CLIP = wp.constant(96)
 
-TRI_REJECT = wp.constant(0)
-TRI_RASTER = wp.constant(1)
-TRI_CLIP = wp.constant(2)
+# xy of a vertex that the rasterizer cannot project (its triangles go to the host clipper)
+NO_XY = wp.constant(1 << 30)
 
 
 @wp.struct
 class Viewport:
     width: int
     height: int
-    tile: int                  # tile edge in pixels
+    tile: int                  # tile edge in pixels, 2^tile_shift
+    tile_shift: int
+    tile_order: wp.array(dtype=wp.int32)   # tiles in launch order (rows interleaved, so that
+                                           # contiguous ranges of it balance the work)
     tiles_x: int
     tiles_y: int
     guard_x: float             # guard band, NDC units (|x/w| beyond it needs clipping)
@@ -108,23 +109,32 @@ class MeshArrays:
     mat: wp.array(dtype=wp.int32)          # material index per vertex
     faces: wp.array(dtype=wp.vec3i)        # raster triangles: the mesh's, then clipped pieces
     face_src: wp.array(dtype=wp.int32)     # piece n_faces + k comes from face face_src[k]
+    face_id: wp.array(dtype=wp.int32)      # the caller's number of each face (faces may be
+                                           # stored in another order, for memory locality)
     n_faces: int                           # number of the mesh's own faces
 
 
 @wp.struct
 class ScreenVerts:
-    clip: wp.array(dtype=wp.vec4)
-    xy: wp.array(dtype=wp.vec2i)           # fixed-point pixel coordinates
+    xy: wp.array(dtype=wp.vec2i)           # fixed-point pixel coordinates, or NO_XY
     z: wp.array(dtype=float)               # NDC depth
-    inv_w: wp.array(dtype=float)
-    code: wp.array(dtype=wp.int32)
+    inv_w: wp.array(dtype=float)           # 1 / clip w, for perspective correction
     i_front: wp.array(dtype=wp.vec3)       # Gouraud: intensity at the vertex, eq. (4)/(5)
     i_back: wp.array(dtype=wp.vec3)        # ... for a face seen from behind (normal negated)
 
 
+@wp.struct
+class Bins:
+    tri: wp.array(dtype=wp.int32)          # compact list of triangles to draw, per chunk
+    box: wp.array(dtype=wp.vec4i)          # their pixel boxes
+    clip: wp.array(dtype=wp.int32)         # triangles for the host clipper, per chunk
+    counts: wp.array2d(dtype=wp.int32)     # [chunk, tile] entries; [chunk, n_tiles] drawn,
+                                           # [chunk, n_tiles + 1] to clip
+
+
 @wp.func
-def outcode(c: wp.vec4, vp: Viewport) -> int:
-    """Bits of the frustum planes (and guard band) that clip-space point c lies outside."""
+def outcode(c: wp.vec4) -> int:
+    """Bits of the six frustum planes that clip-space point c lies outside of."""
     w = c[3]
     code = 0
     if c[0] < -w:
@@ -139,9 +149,14 @@ def outcode(c: wp.vec4, vp: Viewport) -> int:
         code = code | OUT_FAR
     if c[2] < -w or w <= 0.0:
         code = code | OUT_NEAR
-    elif wp.abs(c[0]) > vp.guard_x * w or wp.abs(c[1]) > vp.guard_y * w:
-        code = code | OUT_GUARD
     return code
+
+
+@wp.func
+def needs_clip(c: wp.vec4, vp: Viewport) -> bool:
+    """Behind the near plane, or so far off screen (guard band) that fixed point overflows."""
+    w = c[3]
+    return c[2] < -w or w <= 0.0 or wp.abs(c[0]) > vp.guard_x * w or wp.abs(c[1]) > vp.guard_y * w
 
 
 @wp.func
@@ -207,6 +222,23 @@ def pixel_box(a: wp.vec2i, b: wp.vec2i, c: wp.vec2i, vp: Viewport) -> wp.vec4i:
 
 
 @wp.func
+def tile_range(box: wp.vec4i, vp: Viewport) -> wp.vec4i:
+    """Inclusive range of tiles (tx0, ty0, tx1, ty1) that a pixel box touches."""
+    return wp.vec4i(box[0] >> vp.tile_shift, box[1] >> vp.tile_shift, box[2] >> vp.tile_shift,
+                    box[3] >> vp.tile_shift)
+
+
+@wp.func
+def outside_frustum(pos: wp.array(dtype=wp.vec3), f: wp.vec3i, mvp: wp.mat44) -> bool:
+    """All three corners outside one frustum plane: the triangle cannot be seen."""
+    code = 63
+    for k in range(3):
+        p = pos[f[k]]
+        code = code & outcode(mvp @ wp.vec4(p[0], p[1], p[2], 1.0))
+    return code != 0
+
+
+@wp.func
 def pixel_weights(a: wp.vec2i, b: wp.vec2i, c: wp.vec2i, area: wp.int64, x: int,
                   y: int) -> wp.vec3:
     """Screen-space barycentric weights of pixel (x, y)'s centre: eq. (7)–(9) in closed form."""
@@ -222,6 +254,11 @@ def perspective_weights(w: wp.vec3, iw0: float, iw1: float, iw2: float) -> wp.ve
     """Screen-space weights → perspective-correct ones: w_i/w_clip,i renormalised."""
     q = wp.vec3(w[0] * iw0, w[1] * iw1, w[2] * iw2)
     return q / (q[0] + q[1] + q[2])
+
+
+@wp.func
+def blend3(w: wp.vec3, a: wp.vec3, b: wp.vec3, c: wp.vec3) -> wp.vec3:
+    return a * w[0] + b * w[1] + c * w[2]
 
 
 @wp.func
@@ -249,141 +286,192 @@ def shade_point(pos: wp.vec3, n: wp.vec3, colour: wp.vec3, ka: float, kd: float,
 
 
 @wp.func
-def shade_vertex(mesh: MeshArrays, mats: Materials, lit: Lighting, i: int, sign: float) -> wp.vec3:
-    """Gouraud's first step: the intensity at vertex i with its vertex normal (times sign)."""
-    m = mesh.mat[i]
-    return shade_point(mesh.pos[i], mesh.nrm[i] * sign, mesh.col[i], mats.ka[m], mats.kd[m],
-                       mats.ks[m], mats.p[m], lit)
+def shade_sides(pos: wp.vec3, n: wp.vec3, colour: wp.vec3, ka: float, kd: float, ks: float,
+                p: float, lit: Lighting):
+    """shade_point for normal n and for −n (a face seen from behind), sharing the geometry:
+    at most one side of a vertex is lit by each light."""
+    to_eye = lit.eye - pos
+    eye_dist = wp.length(to_eye)
+    v = -lit.forward
+    if lit.ortho == 0:
+        v = to_eye / wp.max(eye_dist, 1.0e-20)
+    front = wp.cw_mul(lit.ambient, colour) * ka
+    back = front
+    for i in range(lit.n_lights):
+        d = lit.light_pos[i] - pos
+        dist = wp.length(d)
+        l = d / wp.max(dist, 1.0e-20)
+        g = light_falloff(lit.atten, dist, eye_dist, lit.atten_k)
+        mf = reflection_model(n, l, v, 1.0, ks, p)         # (cos θ, Ks·cos^p α), eq. (3)
+        mb = reflection_model(-n, l, v, 1.0, ks, p)
+        front = front + wp.cw_mul(lit.light_rgb[i], colour * (kd * mf[0]) + wp.vec3(mf[1])) * g
+        back = back + wp.cw_mul(lit.light_rgb[i], colour * (kd * mb[0]) + wp.vec3(mb[1])) * g
+    return front, back
 
 
 @wp.func
-def shade_flat(mesh: MeshArrays, mats: Materials, lit: Lighting, face: int,
-               back: int) -> wp.vec3:
-    """Flat shading: one colour per face, the model at its centroid with its face normal."""
-    f = mesh.faces[face]
-    a = mesh.pos[f[0]]
-    b = mesh.pos[f[1]]
-    c = mesh.pos[f[2]]
-    n = wp.normalize(wp.cross(b - a, c - a))
-    if back == 1:
-        n = -n
-    col = (mesh.col[f[0]] + mesh.col[f[1]] + mesh.col[f[2]]) / 3.0
-    m = mesh.mat[f[0]]
-    return shade_point((a + b + c) / 3.0, n, col, mats.ka[m], mats.kd[m], mats.ks[m],
-                       mats.p[m], lit)
+def shade_material(mats: Materials, m: int, lit: Lighting, pos: wp.vec3, n: wp.vec3,
+                   colour: wp.vec3) -> wp.vec3:
+    """shade_point with the coefficients of material m."""
+    return shade_point(pos, n, colour, mats.ka[m], mats.kd[m], mats.ks[m], mats.p[m], lit)
 
 
 @wp.func
-def blend3(w: wp.vec3, a: wp.vec3, b: wp.vec3, c: wp.vec3) -> wp.vec3:
-    return a * w[0] + b * w[1] + c * w[2]
+def source_face(mesh: MeshArrays, t: int) -> int:
+    """The mesh face a raster triangle draws (itself, or the face a clipped piece came from)."""
+    if t >= mesh.n_faces:
+        return mesh.face_src[t - mesh.n_faces]
+    return t
+
+
+@wp.func
+def tile_rect(tile: int, vp: Viewport) -> wp.vec4i:
+    """Pixels (x0, y0, x1, y1), inclusive, of screen tile ``tile`` (row-major)."""
+    x0 = (tile % vp.tiles_x) * vp.tile
+    y0 = (tile // vp.tiles_x) * vp.tile
+    return wp.vec4i(x0, y0, wp.min(x0 + vp.tile, vp.width) - 1,
+                    wp.min(y0 + vp.tile, vp.height) - 1)
+
+
+@wp.func
+def shade_pixel(mesh: MeshArrays, mats: Materials, lit: Lighting, sv: ScreenVerts, mode: int,
+                persp: int, t: int, x: int, y: int):
+    """Colour, shading normal and face of pixel (x, y), where triangle t is visible."""
+    g, area, back = oriented(mesh.faces[t], sv.xy)
+    w = pixel_weights(sv.xy[g[0]], sv.xy[g[1]], sv.xy[g[2]], area, x, y)
+    if persp == 1:
+        w = perspective_weights(w, sv.inv_w[g[0]], sv.inv_w[g[1]], sv.inv_w[g[2]])
+    src = source_face(mesh, t)
+    sign = 1.0 - 2.0 * float(back)          # two-sided: a face seen from behind turns round
+    n = wp.normalize(blend3(w, mesh.nrm[g[0]], mesh.nrm[g[1]], mesh.nrm[g[2]])) * sign
+    f = mesh.faces[src]
+    if mode == SHADE_FLAT:                  # the face's normal, at its centroid
+        a = mesh.pos[f[0]]
+        b = mesh.pos[f[1]]
+        c = mesh.pos[f[2]]
+        n = wp.normalize(wp.cross(b - a, c - a)) * sign
+        col = (mesh.col[f[0]] + mesh.col[f[1]] + mesh.col[f[2]]) / 3.0
+        return shade_material(mats, mesh.mat[f[0]], lit, (a + b + c) / 3.0, n, col), n, src
+    if mode == SHADE_GOURAUD:               # eq. (7)–(9): the vertices' intensities blended
+        if back == 1:
+            return blend3(w, sv.i_back[g[0]], sv.i_back[g[1]], sv.i_back[g[2]]), n, src
+        return blend3(w, sv.i_front[g[0]], sv.i_front[g[1]], sv.i_front[g[2]]), n, src
+    pos = blend3(w, mesh.pos[g[0]], mesh.pos[g[1]], mesh.pos[g[2]])
+    col = blend3(w, mesh.col[g[0]], mesh.col[g[1]], mesh.col[g[2]])
+    return shade_material(mats, mesh.mat[f[0]], lit, pos, n, col), n, src
 
 
 @wp.kernel
 def raster_vertices(mesh: MeshArrays, mats: Materials, lit: Lighting, vp: Viewport,
                     mvp: wp.mat44, first: int, gouraud: int, sv: ScreenVerts):
-    """Clip coordinates, outcode, fixed-point screen position and (Gouraud) intensities."""
+    """Fixed-point screen position, depth, 1/w, and for Gouraud (gouraud = 1 front only, 2
+    both sides) the intensity at vertex first + tid by eq. (1)–(5)."""
     i = first + wp.tid()
     p = mesh.pos[i]
     c = mvp @ wp.vec4(p[0], p[1], p[2], 1.0)
-    code = outcode(c, vp)
-    sv.clip[i] = c
-    sv.code[i] = code
-    if (code & NEED_CLIP) == 0:
+    if needs_clip(c, vp):
+        sv.xy[i] = wp.vec2i(NO_XY, NO_XY)
+    else:
         sv.xy[i] = to_fixed(c, vp)
         sv.z[i] = c[2] / c[3]
         sv.inv_w[i] = 1.0 / c[3]
+    m = mesh.mat[i]
     if gouraud == 1:
-        sv.i_front[i] = shade_vertex(mesh, mats, lit, i, 1.0)
-        sv.i_back[i] = shade_vertex(mesh, mats, lit, i, -1.0)
+        sv.i_front[i] = shade_material(mats, m, lit, p, mesh.nrm[i], mesh.col[i])
+    elif gouraud == 2:
+        fr, bk = shade_sides(p, mesh.nrm[i], mesh.col[i], mats.ka[m], mats.kd[m], mats.ks[m],
+                             mats.p[m], lit)
+        sv.i_front[i] = fr
+        sv.i_back[i] = bk
 
 
 @wp.kernel
-def raster_project(vp: Viewport, first: int, sv: ScreenVerts):
-    """Screen position of vertices made by clipping (their clip coordinates are given)."""
+def raster_project(vp: Viewport, first: int, clip: wp.array(dtype=wp.vec4), sv: ScreenVerts):
+    """Screen position of vertex first + tid made by clipping, from its clip coordinates."""
+    c = clip[wp.tid()]
     i = first + wp.tid()
-    c = sv.clip[i]
-    sv.code[i] = outcode(c, vp)
     sv.xy[i] = to_fixed(c, vp)
     sv.z[i] = c[2] / c[3]
     sv.inv_w[i] = 1.0 / c[3]
 
 
 @wp.kernel
-def raster_bin_count(faces: wp.array(dtype=wp.vec3i), sv: ScreenVerts, vp: Viewport, first: int,
-                     chunk: int, cull: int, clipped: int, state: wp.array(dtype=wp.int32),
-                     boxes: wp.array(dtype=wp.vec4i), counts: wp.array2d(dtype=wp.int32)):
-    """Classify triangle first + tid (reject / rasterize / clip) and count its tiles in row
-    ``chunk`` of counts. ``clipped`` = 1 for pieces made by clipping: never clipped again."""
+def raster_bin_count(mesh: MeshArrays, sv: ScreenVerts, vp: Viewport, mvp: wp.mat44,
+                     first: int, chunk: int, cull: int, pieces: int, bins: Bins):
+    """Triangle first + tid: reject it, list it for the host clipper, or list it for drawing
+    and count the tiles its pixel box touches (row ``chunk`` of the counts)."""
     t = first + wp.tid()
-    f = faces[t]
-    c0 = sv.code[f[0]]
-    c1 = sv.code[f[1]]
-    c2 = sv.code[f[2]]
-    state[t] = TRI_REJECT
-    if (c0 & c1 & c2) != 0 and clipped == 0:       # all outside one plane
+    f = mesh.faces[t]
+    a = sv.xy[f[0]]
+    b = sv.xy[f[1]]
+    c = sv.xy[f[2]]
+    n_tiles = vp.tiles_x * vp.tiles_y
+    if a[0] == NO_XY or b[0] == NO_XY or c[0] == NO_XY:
+        if pieces == 0 and not outside_frustum(mesh.pos, f, mvp):
+            k = wp.atomic_add(bins.counts, chunk, n_tiles + 1, 1)
+            bins.clip[first + k] = t
         return
-    if ((c0 | c1 | c2) & NEED_CLIP) != 0 and clipped == 0:
-        state[t] = TRI_CLIP
+    area = edge_fn(a, b, wp.int64(c[0]), wp.int64(c[1]))
+    if area == wp.int64(0) or (cull == 1 and area > wp.int64(0)):   # > 0: back-facing
         return
-    if sv.inv_w[f[0]] <= 0.0 or sv.inv_w[f[1]] <= 0.0 or sv.inv_w[f[2]] <= 0.0:
-        return
-    g, area, back = oriented(f, sv.xy)
-    if area <= wp.int64(0) or (cull == 1 and back == 1):
-        return
-    box = pixel_box(sv.xy[g[0]], sv.xy[g[1]], sv.xy[g[2]], vp)
+    box = pixel_box(a, b, c, vp)
     if box[0] > box[2] or box[1] > box[3]:
         return
-    state[t] = TRI_RASTER
-    boxes[t] = box
-    for ty in range(box[1] // vp.tile, box[3] // vp.tile + 1):
-        for tx in range(box[0] // vp.tile, box[2] // vp.tile + 1):
-            wp.atomic_add(counts, chunk, ty * vp.tiles_x + tx, 1)
-
-
-@wp.kernel
-def raster_bin_write(state: wp.array(dtype=wp.int32), boxes: wp.array(dtype=wp.vec4i),
-                     vp: Viewport, first: int, chunk: int, cursor: wp.array2d(dtype=wp.int32),
-                     bins: wp.array(dtype=wp.int32)):
-    """Append triangle first + tid to the list of every tile its pixel box touches."""
-    t = first + wp.tid()
-    if state[t] != TRI_RASTER:
+    k = wp.atomic_add(bins.counts, chunk, n_tiles, 1)
+    bins.tri[first + k] = t
+    bins.box[first + k] = box
+    r = tile_range(box, vp)
+    if r[0] == r[2] and r[1] == r[3]:                 # most triangles: one tile
+        wp.atomic_add(bins.counts, chunk, r[1] * vp.tiles_x + r[0], 1)
         return
-    box = boxes[t]
-    for ty in range(box[1] // vp.tile, box[3] // vp.tile + 1):
-        for tx in range(box[0] // vp.tile, box[2] // vp.tile + 1):
-            slot = wp.atomic_add(cursor, chunk, ty * vp.tiles_x + tx, 1)
-            bins[slot] = t
+    for ty in range(r[1], r[3] + 1):
+        for tx in range(r[0], r[2] + 1):
+            wp.atomic_add(bins.counts, chunk, ty * vp.tiles_x + tx, 1)
 
 
 @wp.kernel
-def raster_tiles(faces: wp.array(dtype=wp.vec3i), sv: ScreenVerts, boxes: wp.array(dtype=wp.vec4i),
-                 vp: Viewport, first: int, tile_start: wp.array(dtype=wp.int32),
-                 bins: wp.array(dtype=wp.int32), zbuf: wp.array2d(dtype=float),
+def raster_bin_write(bins: Bins, vp: Viewport, first: int, chunk: int,
+                     cursor: wp.array2d(dtype=wp.int32), lists: wp.array(dtype=wp.int32)):
+    """Append entry first + tid of the draw list to the list of every tile its box touches."""
+    e = first + wp.tid()
+    r = tile_range(bins.box[e], vp)
+    if r[0] == r[2] and r[1] == r[3]:
+        lists[wp.atomic_add(cursor, chunk, r[1] * vp.tiles_x + r[0], 1)] = e
+        return
+    for ty in range(r[1], r[3] + 1):
+        for tx in range(r[0], r[2] + 1):
+            lists[wp.atomic_add(cursor, chunk, ty * vp.tiles_x + tx, 1)] = e
+
+
+@wp.kernel
+def raster_tiles(mesh: MeshArrays, sv: ScreenVerts, vp: Viewport, first: int, bins: Bins, tile_start: wp.array(dtype=wp.int32),
+                 lists: wp.array(dtype=wp.int32), zbuf: wp.array2d(dtype=float),
                  tri_id: wp.array2d(dtype=wp.int32)):
-    """Tile first + tid: z-buffer its triangles; the nearest triangle per pixel wins."""
-    tile = first + wp.tid()
-    x0 = (tile % vp.tiles_x) * vp.tile
-    y0 = (tile // vp.tiles_x) * vp.tile
-    x1 = wp.min(x0 + vp.tile, vp.width) - 1
-    y1 = wp.min(y0 + vp.tile, vp.height) - 1
+    """Tile tile_order[first + tid]: z-buffer its triangles (nearest wins, ties to the lower index).
+    The tile's pixels are written by this thread only."""
+    tile = vp.tile_order[first + wp.tid()]
+    r = tile_rect(tile, vp)
+    x0 = r[0]
+    y0 = r[1]
+    x1 = r[2]
+    y1 = r[3]
     for y in range(y0, y1 + 1):
         for x in range(x0, x1 + 1):
             zbuf[y, x] = DEPTH_CLEAR
             tri_id[y, x] = -1
     for k in range(tile_start[tile], tile_start[tile + 1]):
-        t = bins[k]
-        g, area, back = oriented(faces[t], sv.xy)
+        e = lists[k]
+        t = bins.tri[e]
+        box = bins.box[e]
+        g, area, back = oriented(mesh.faces[t], sv.xy)
         a = sv.xy[g[0]]
         b = sv.xy[g[1]]
         c = sv.xy[g[2]]
-        box = boxes[t]
         bx0 = wp.max(box[0], x0)
         by0 = wp.max(box[1], y0)
-        bx1 = wp.min(box[2], x1)
-        by1 = wp.min(box[3], y1)
         px = pixel_centre(bx0)
         py = pixel_centre(by0)
-        e0 = edge_fn(b, c, px, py)      # weight of a (times twice the area)
+        e0 = edge_fn(b, c, px, py)      # weight of a, times twice the area
         e1 = edge_fn(c, a, px, py)
         e2 = edge_fn(a, b, px, py)
         t0 = edge_threshold(b, c)
@@ -393,11 +481,11 @@ def raster_tiles(faces: wp.array(dtype=wp.vec3i), sv: ScreenVerts, boxes: wp.arr
         za = sv.z[g[0]] * inv
         zb = sv.z[g[1]] * inv
         zc = sv.z[g[2]] * inv
-        for y in range(by0, by1 + 1):
+        for y in range(by0, wp.min(box[3], y1) + 1):
             f0 = e0
             f1 = e1
             f2 = e2
-            for x in range(bx0, bx1 + 1):
+            for x in range(bx0, wp.min(box[2], x1) + 1):
                 if f0 >= t0 and f1 >= t1 and f2 >= t2:
                     z = float(f0) * za + float(f1) * zb + float(f2) * zc
                     zo = zbuf[y, x]
@@ -413,46 +501,21 @@ def raster_tiles(faces: wp.array(dtype=wp.vec3i), sv: ScreenVerts, boxes: wp.arr
 
 
 @wp.kernel
-def raster_resolve(mesh: MeshArrays, mats: Materials, lit: Lighting, sv: ScreenVerts,
-                   vp: Viewport, first: int, mode: int, persp: int, background: wp.vec3,
-                   tri_id: wp.array2d(dtype=wp.int32), rgb: wp.array2d(dtype=wp.vec3),
-                   normal: wp.array2d(dtype=wp.vec3), depth: wp.array2d(dtype=float),
-                   face: wp.array2d(dtype=wp.int32)):
-    """Shade pixel first + tid from its visible triangle (flat, Gouraud or Phong)."""
-    i = first + wp.tid()
-    y = i // vp.width
-    x = i % vp.width
-    t = tri_id[y, x]
-    if t < 0:
-        rgb[y, x] = background
-        normal[y, x] = wp.vec3(0.0)
-        depth[y, x] = wp.inf
-        face[y, x] = -1
-        return
-    g, area, back = oriented(mesh.faces[t], sv.xy)
-    w = pixel_weights(sv.xy[g[0]], sv.xy[g[1]], sv.xy[g[2]], area, x, y)
-    wc = perspective_weights(w, sv.inv_w[g[0]], sv.inv_w[g[1]], sv.inv_w[g[2]])
-    if persp == 1:
-        w = wc
-    src = t
-    if t >= mesh.n_faces:
-        src = mesh.face_src[t - mesh.n_faces]
-    sign = 1.0 - 2.0 * float(back)
-    n = wp.normalize(blend3(w, mesh.nrm[g[0]], mesh.nrm[g[1]], mesh.nrm[g[2]])) * sign
-    pos = blend3(w, mesh.pos[g[0]], mesh.pos[g[1]], mesh.pos[g[2]])
-    if mode == SHADE_FLAT:
-        c = shade_flat(mesh, mats, lit, src, back)
-    elif mode == SHADE_GOURAUD:
-        if back == 1:
-            c = blend3(w, sv.i_back[g[0]], sv.i_back[g[1]], sv.i_back[g[2]])
-        else:
-            c = blend3(w, sv.i_front[g[0]], sv.i_front[g[1]], sv.i_front[g[2]])
-    else:
-        col = blend3(w, mesh.col[g[0]], mesh.col[g[1]], mesh.col[g[2]])
-        m = mesh.mat[g[0]]
-        c = shade_point(pos, n, col, mats.ka[m], mats.kd[m], mats.ks[m], mats.p[m], lit)
-    rgb[y, x] = c
-    normal[y, x] = n
-    depth[y, x] = wp.dot(blend3(wc, mesh.pos[g[0]], mesh.pos[g[1]], mesh.pos[g[2]]) - lit.eye,
-                         lit.forward)
-    face[y, x] = src
+def raster_shade(mesh: MeshArrays, mats: Materials, lit: Lighting, sv: ScreenVerts,
+                 vp: Viewport, first: int, mode: int, persp: int, background: wp.vec3,
+                 tri_id: wp.array2d(dtype=wp.int32), rgb: wp.array2d(dtype=wp.vec3),
+                 normal: wp.array2d(dtype=wp.vec3), face: wp.array2d(dtype=wp.int32)):
+    """Tile tile_order[first + tid]: shade each pixel from its visible triangle (flat, Gouraud, Phong)."""
+    r = tile_rect(vp.tile_order[first + wp.tid()], vp)
+    for y in range(r[1], r[3] + 1):
+        for x in range(r[0], r[2] + 1):
+            t = tri_id[y, x]
+            if t < 0:
+                rgb[y, x] = background
+                normal[y, x] = wp.vec3(0.0)
+                face[y, x] = -1
+            else:
+                c, n, src = shade_pixel(mesh, mats, lit, sv, mode, persp, t, x, y)
+                rgb[y, x] = c
+                normal[y, x] = n
+                face[y, x] = mesh.face_id[src]
