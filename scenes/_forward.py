@@ -54,15 +54,16 @@ def lens_focus(line: str, name: str, description: str, photons: int = 3_000_000)
     z_screen = thick / 2 + bfl
     return {
         "scene": {"name": name, "description": description},
-        "camera": {"type": "perspective", "eye": [0.12, 0.0, z_screen - 0.25],
-                   "look_at": [0.0, 0.0, z_screen], "fov_deg": 12.0},
+        "camera": {"type": "perspective", "eye": [0.02, 0.0, z_screen - 0.08],
+                   "look_at": [0.0, 0.0, z_screen], "fov_deg": 0.8},
         "render": {"width": 360, "height": 360, "spp": 2, "photons": photons,
-                   "integrator": "light", "max_depth": 8},
+                   "integrator": "light", "max_depth": 8, "exposure_stops": -21.0,
+                   "tonemap": "reinhard"},
         "materials": {
             "screen": {"albedo": 0.9, "colour": [0.95, 0.95, 0.95]},
             "bk7": {"kt": 1.0, "ior": "N-BK7"}},
         "lights": [{"type": "beam", "shape": "round", "origin": [0.0, 0.0, -0.5],
-                    "direction": [0.0, 0.0, 1.0], "radius": 0.12, "power": 1.0,
+                    "direction": [0.0, 0.0, 1.0], "radius": 0.015, "power": 1.0,
                     "spectrum": "D65"}],
         "objects": [
             {"type": "lens", "r1": r1, "r2": r2, "thickness": thick, "diameter": diameter,
@@ -92,7 +93,8 @@ def rainbow(name: str, description: str, photons: int = 4_000_000, spectrum="D65
         "scene": {"name": name, "description": description},
         "camera": cam,
         "render": {"width": width, "height": height, "spp": 1, "photons": photons,
-                   "integrator": "light", "max_depth": 8, "exposure_stops": 4.0},
+                   "integrator": "light", "max_depth": 8, "exposure_stops": 12.0,
+                   "tonemap": "reinhard"},
         "materials": {
             "screen": {"albedo": 1.0, "colour": [1.0, 1.0, 1.0]},
             "water": {"kt": 1.0, "ior": "water"}},

@@ -315,14 +315,35 @@ def gamut_map(linear_rgb, method: str = "desaturate") -> tuple[np.ndarray, np.nd
 # Images ------------------------------------------------------------------------------------
 
 
-def _image_linear(xyz_image, exposure_stops: float, white: str) -> np.ndarray:
+TONEMAPS = ("none", "reinhard")
+
+
+def tonemap(xyz, method: str = "none") -> np.ndarray:
+    """Compress a high dynamic range at constant chromaticity.
+
+    ``"reinhard"`` scales each pixel's XYZ by 1/(1 + Y) (Reinhard et al. 2002, on luminance
+    only), so Y' = Y/(1 + Y) < 1 and x, y are kept: a caustic's bright core keeps its hue
+    instead of clipping to white. ``"none"`` returns the input.
+    """
+    xyz = np.asarray(xyz, dtype=np.float64)
+    if method == "none":
+        return xyz
+    if method != "reinhard":
+        raise ValueError(f"tonemap must be one of {TONEMAPS}, got {method!r}")
+    y = np.maximum(xyz[..., 1:2], 0.0)
+    return xyz / (1.0 + y)
+
+
+def _image_linear(xyz_image, exposure_stops: float, white: str,
+                  tonemap_method: str = "none") -> np.ndarray:
     xyz = np.asarray(xyz_image, dtype=np.float64)
     if xyz.shape[-1:] != (3,):
         raise ValueError(f"XYZ image must have a last axis of 3, got shape {xyz.shape}")
     if not np.all(np.isfinite(xyz)):
         bad = int(np.count_nonzero(~np.isfinite(xyz).all(axis=-1)))
         raise ValueError(f"XYZ image has {bad} pixel(s) with NaN or infinite values")
-    return xyz_to_linear_srgb(apply_exposure(xyz, exposure_stops), white=white)
+    return xyz_to_linear_srgb(tonemap(apply_exposure(xyz, exposure_stops), tonemap_method),
+                              white=white)
 
 
 def xyz_image_to_linear_srgb(xyz_image, exposure_stops: float = 0.0,
@@ -357,7 +378,7 @@ def xyz_image_to_linear_srgb(xyz_image, exposure_stops: float = 0.0,
 
 
 def xyz_image_to_srgb8(xyz_image, exposure_stops: float = 0.0, gamut: str | None = "desaturate",
-                       white: str = "D65") -> np.ndarray:
+                       white: str = "D65", tonemap: str = "none") -> np.ndarray:
     """XYZ image → 8-bit display sRGB (IEC 61966-2-1 encoded), shape (H, W, 3) uint8.
 
     Same parameters as :func:`xyz_image_to_linear_srgb`; with ``gamut=None`` the channels
@@ -369,7 +390,7 @@ def xyz_image_to_srgb8(xyz_image, exposure_stops: float = 0.0, gamut: str | None
     >>> xyz_image_to_srgb8(d65().to_xyz()[None, None, :]).tolist()
     [[[255, 255, 255]]]
     """
-    rgb = _image_linear(xyz_image, exposure_stops, white)
+    rgb = _image_linear(xyz_image, exposure_stops, white, tonemap)
     if gamut is not None:
         rgb, _ = gamut_map(rgb, gamut)
     encoded = encode_srgb(np.clip(rgb, 0.0, 1.0))

@@ -113,7 +113,8 @@ def render_light(loaded: LoadedScene, *, photons: int | None = None,
                         loaded.model.scene.name or loaded.source, seed, r.exposure_stops,
                         interrupted, {"integrator": "light", "photons": done, "device": device,
                                       "threads": n_threads,
-                                      "photons_per_second": round(done / max(seconds, 1e-9))})
+                                      "photons_per_second": round(done / max(seconds, 1e-9))},
+                        r.tonemap)
 
 
 def render_combined(scene: LoadedScene | str | dict, *, integrator: str = "both",

@@ -38,6 +38,7 @@ class RenderResult:
     exposure_stops: float = 0.0
     interrupted: bool = False
     extra: dict = field(default_factory=dict)
+    tonemap: str = "none"
 
     @property
     def spp(self) -> int:
@@ -53,7 +54,7 @@ class RenderResult:
         from spectral.colour import xyz_image_to_srgb8
 
         e = self.exposure_stops if exposure_stops is None else exposure_stops
-        return xyz_image_to_srgb8(self.xyz, exposure_stops=e)
+        return xyz_image_to_srgb8(self.xyz, exposure_stops=e, tonemap=self.tonemap)
 
     def metadata(self) -> dict:
         from spectral.colour import out_of_gamut_fraction
@@ -62,7 +63,8 @@ class RenderResult:
         return {"scene": self.scene_name, "width": w, "height": h, "spp": self.spp,
                 "seed": self.seed, "seconds": round(self.seconds, 4), "rays_traced": self.rays,
                 "rays_per_second": round(self.rays / max(self.seconds, 1e-9)),
-                "exposure_stops": self.exposure_stops, "interrupted": self.interrupted,
+                "exposure_stops": self.exposure_stops, "tonemap": self.tonemap,
+                "interrupted": self.interrupted,
                 "out_of_gamut_fraction": round(out_of_gamut_fraction(
                     self.xyz, exposure_stops=self.exposure_stops), 6),
                 "film": "CIE 1931 XYZ, Y = 1 for a unit flat spectrum; sRGB D65-balanced",
@@ -188,7 +190,7 @@ class TileRenderer:
                             self.loaded.model.scene.name or self.loaded.source, self.seed,
                             r.exposure_stops, interrupted,
                             {"device": self.device, "triangles": self.packed.n_triangles,
-                             **extra})
+                             **extra}, r.tonemap)
 
 
 def render(scene: LoadedScene | str | dict, *, spp: int | None = None,

@@ -433,6 +433,7 @@ class Render(Model):
     max_depth: Annotated[int, Field(ge=0, le=64)] = 8
     min_contribution: NonNegative = 1e-4
     exposure_stops: float = 0.0
+    tonemap: Literal["none", "reinhard"] = "none"
     integrator: Literal["whitted", "light", "both"] = "whitted"
     filter: Literal["box", "gaussian"] = "gaussian"
     wavelengths: Annotated[int, Field(ge=1, le=8)] = 4
