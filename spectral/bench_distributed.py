@@ -1,0 +1,129 @@
+"""``spectral bench distributed``: a Dask LocalCluster against the local threaded renderer.
+
+For a render large enough to amortise start-up (scene S1, ``whitted``, 512×512 at 64 spp by
+default) it prints, per cluster size N:
+
+- the start-up cost: starting the LocalCluster of N worker processes and connecting, then the
+  first kernel load and scene pack on every worker (from Warp's disk cache, in parallel);
+- the render time on the warm cluster, and its speed-up over the local threaded render (one
+  thread per core, the same machine, the same image);
+- the speed-up counting start-up too (what one cold ``--distributed`` command sees);
+- whether the image is bit-identical to the local one (it must be).
+
+On one machine the local renderer already runs one launch per core on threads, so a cluster
+of processes on the same cores cannot be much faster; what the figures show is the overhead
+of the task engine and its scaling with N. The gain comes from adding machines.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+
+import numpy as np
+
+
+def _machine() -> str:
+    from spectral.render_trace import default_threads
+
+    model = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return (f"{default_threads()} cores usable ({os.cpu_count()} online), {model}, "
+            f"{platform.system()} {platform.release()}, Python {platform.python_version()}")
+
+
+def _versions() -> str:
+    import dask
+    import distributed
+    import warp
+
+    return (f"warp {warp.__version__}, dask {dask.__version__}, "
+            f"distributed {distributed.__version__}")
+
+
+def _parse(argv):
+    from spectral.cli_render import parse_size, positive_int
+
+    p = argparse.ArgumentParser(prog="spectral bench distributed",
+                                description=__doc__.split("\n\n")[0])
+    p.add_argument("--scene", default="whitted", help="scene (default whitted, S1)")
+    p.add_argument("--size", type=parse_size, default=(512, 512), help="WxH (512x512)")
+    p.add_argument("--spp", type=positive_int, default=64, help="samples per pixel (64)")
+    p.add_argument("--workers", default=None,
+                   help="comma-separated cluster sizes (default: 1 and one per core)")
+    p.add_argument("--tile", type=positive_int, default=None,
+                   help="tile side for the cluster (default spectral.distributed.DIST_TILE)")
+    return p.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    from spectral.distributed import (DIST_TILE, connect, make_job, render_distributed,
+                                      require_distributed, warm)
+    from spectral.checkpoint import plan_render
+    from spectral.errors import UserError
+    from spectral.render_trace import default_threads, render
+    from spectral.scene import load_scene
+
+    require_distributed()
+    args = _parse(argv or [])
+    cores = default_threads()
+    try:
+        sizes = ([int(v) for v in args.workers.split(",")] if args.workers
+                 else sorted({1, cores}))
+    except ValueError:
+        raise UserError(f"--workers {args.workers}: expected numbers like 1,2") from None
+    tile = args.tile or DIST_TILE
+    loaded = load_scene(args.scene)
+    w, h = args.size
+
+    print(f"spectral bench distributed: {args.scene} {w}x{h}, {args.spp} spp")
+    print(f"machine: {_machine()}")
+    print(f"software: {_versions()}")
+    render(loaded, size=(16, 16), spp=1)  # the kernels loaded, as on a warm worker
+    t = time.perf_counter()
+    local = render(loaded, size=args.size, spp=args.spp)
+    t_local = time.perf_counter() - t
+    print(f"local threaded render ({cores} threads): {t_local:.2f} s, "
+          f"{local.rays / t_local / 1e6:.2f} Mrays/s")
+    print()
+    head = (f"{'workers':>7}  {'cluster start':>13}  {'kernel load':>11}  {'render':>8}  "
+            f"{'speed-up':>8}  {'with start-up':>13}  identical")
+    print(head)
+    print("-" * len(head))
+    plan = plan_render(loaded, size=args.size, spp=args.spp, tile=tile)
+    job = make_job(loaded, plan)
+    for n in sizes:
+        t = time.perf_counter()
+        client, cluster = connect(workers=n)
+        try:
+            client.wait_for_workers(n, timeout=120)
+            t_start = time.perf_counter() - t
+            t = time.perf_counter()
+            client.run(warm, job)          # every worker: load kernels, pack the scene
+            t_load = time.perf_counter() - t
+            t = time.perf_counter()
+            res = render_distributed(loaded, client=client, size=args.size, spp=args.spp,
+                                     tile=tile)
+            t_render = time.perf_counter() - t
+        finally:
+            client.close()
+            cluster.close()
+        same = bool(np.array_equal(res.xyz, local.xyz) and res.rays == local.rays)
+        cold = t_start + t_load + t_render
+        print(f"{n:>7}  {t_start:>11.2f} s  {t_load:>9.2f} s  {t_render:>6.2f} s  "
+              f"{t_local / t_render:>7.2f}x  {t_local / cold:>12.2f}x  "
+              f"{'yes (bit for bit)' if same else 'NO'}")
+    print()
+    print(f"{plan.units} work units ({len(plan.tiles)} tiles of {tile} px x "
+          f"{len(plan.passes)} passes); speed-up = local threaded time / cluster time on "
+          "this machine; 'with start-up' adds cluster start and the first kernel load.")
+    return 0
