@@ -13,7 +13,8 @@ from __future__ import annotations
 import json
 import os
 import time
-from concurrent.futures import ThreadPoolExecutor
+import threading
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,6 +24,7 @@ from spectral.errors import UserError
 from spectral.scene import LoadedScene, load_scene
 
 TILE = 32
+ROW_BAND = 256   # rows converted at a time when writing images
 
 
 @dataclass
@@ -51,22 +53,32 @@ class RenderResult:
         return xyz_image_to_linear_srgb(self.xyz, exposure_stops=e, gamut=None)
 
     def srgb8(self, exposure_stops: float | None = None) -> np.ndarray:
+        """Display sRGB, converted in bands of rows so a 4K image needs little memory."""
         from spectral.colour import xyz_image_to_srgb8
 
         e = self.exposure_stops if exposure_stops is None else exposure_stops
-        return xyz_image_to_srgb8(self.xyz, exposure_stops=e, tonemap=self.tonemap)
+        out = np.empty(self.xyz.shape, np.uint8)
+        for r0 in range(0, self.xyz.shape[0], ROW_BAND):
+            out[r0:r0 + ROW_BAND] = xyz_image_to_srgb8(self.xyz[r0:r0 + ROW_BAND],
+                                                       exposure_stops=e, tonemap=self.tonemap)
+        return out
 
-    def metadata(self) -> dict:
+    def out_of_gamut_fraction(self) -> float:
+        """Fraction of pixels outside sRGB before gamut mapping (computed in row bands)."""
         from spectral.colour import out_of_gamut_fraction
 
+        h = len(self.xyz)
+        return sum(out_of_gamut_fraction(self.xyz[r0:r0 + ROW_BAND], self.exposure_stops)
+                   * len(self.xyz[r0:r0 + ROW_BAND]) for r0 in range(0, h, ROW_BAND)) / max(h, 1)
+
+    def metadata(self) -> dict:
         h, w = self.samples.shape
         return {"scene": self.scene_name, "width": w, "height": h, "spp": self.spp,
                 "seed": self.seed, "seconds": round(self.seconds, 4), "rays_traced": self.rays,
                 "rays_per_second": round(self.rays / max(self.seconds, 1e-9)),
                 "exposure_stops": self.exposure_stops, "tonemap": self.tonemap,
                 "interrupted": self.interrupted,
-                "out_of_gamut_fraction": round(out_of_gamut_fraction(
-                    self.xyz, exposure_stops=self.exposure_stops), 6),
+                "out_of_gamut_fraction": round(self.out_of_gamut_fraction(), 6),
                 "film": "CIE 1931 XYZ, Y = 1 for a unit flat spectrum; sRGB D65-balanced",
                 **self.extra}
 
@@ -83,8 +95,12 @@ class RenderResult:
         tmps = [p.with_name(p.name + ".part") for p in outs]
         try:
             iio.imwrite(tmps[0], self.srgb8(), extension=".png")
-            with open(tmps[1], "wb") as f:
-                np.save(f, self.xyz.astype(np.float32))
+            arr = np.lib.format.open_memmap(tmps[1], mode="w+", dtype=np.float32,
+                                            shape=self.xyz.shape)
+            for r0 in range(0, self.xyz.shape[0], ROW_BAND):
+                arr[r0:r0 + ROW_BAND] = self.xyz[r0:r0 + ROW_BAND]
+            arr.flush()
+            del arr
             tmps[2].write_text(json.dumps(self.metadata(), indent=2))
             for t, o in zip(tmps, outs):
                 os.replace(t, o)
@@ -122,7 +138,7 @@ class Film:
 
     def __init__(self, width: int, height: int):
         self.sums = np.zeros((height, width, 3), np.float64)
-        self.count = np.zeros((height, width), np.int64)
+        self.count = np.zeros((height, width), np.int32)
         self.rays = 0
 
     def add(self, tile: tuple[int, int, int, int], xyz_sum: np.ndarray, samples: int,
@@ -132,8 +148,10 @@ class Film:
         self.count[y:y + th, x:x + tw] += samples
         self.rays += rays
 
-    def mean(self) -> np.ndarray:
-        return self.sums / np.maximum(self.count, 1)[..., None]
+    def mean(self, in_place: bool = False) -> np.ndarray:
+        """Sums / counts; ``in_place`` reuses the sums' memory (the film is then spent)."""
+        out = self.sums if in_place else None
+        return np.divide(self.sums, np.maximum(self.count, 1)[..., None], out=out)
 
 
 class TileRenderer:
@@ -162,21 +180,26 @@ class TileRenderer:
         self._kernel = render_whitted
         wp.load_module(render_whitted.module, device=device)
         self.tiles = _tiles(self.width, self.height, tile)
-        self._bufs = [None] * len(self.tiles)
+        self._tile = tile
+        self._local = threading.local()  # one pair of launch buffers per worker thread
 
     def run(self, k: int, s0: int, s1: int) -> tuple[np.ndarray, int]:
         """XYZ sums (th, tw, 3) over samples [s0, s1) of tile k, and the rays cast."""
         from spectral._warp import wp
 
         x, y, tw, th = self.tiles[k]
-        if self._bufs[k] is None:
-            self._bufs[k] = (wp.zeros(tw * th, dtype=wp.vec3, device=self.device),
-                             wp.zeros(tw * th, dtype=int, device=self.device))
-        xyz_buf, ray_buf = self._bufs[k]
-        wp.launch(self._kernel, dim=tw * th, device=self.device,
+        bufs = getattr(self._local, "bufs", None)
+        if bufs is None:
+            n = self._tile * self._tile
+            bufs = self._local.bufs = (wp.zeros(n, dtype=wp.vec3, device=self.device),
+                                       wp.zeros(n, dtype=int, device=self.device))
+        xyz_buf, ray_buf = bufs
+        n = tw * th
+        wp.launch(self._kernel, dim=n, device=self.device,
                   inputs=[self.packed.scene, self.packed.camera, x, y, tw, s0, s1, self.spp,
                           xyz_buf, ray_buf])
-        return xyz_buf.numpy().reshape(th, tw, 3).astype(np.float64), int(ray_buf.numpy().sum())
+        xyz = xyz_buf.numpy()[:n].reshape(th, tw, 3).astype(np.float64)  # a copy: reused
+        return xyz, int(ray_buf.numpy()[:n].sum())
 
     def passes(self, spp_per_pass: int | None = None) -> list[tuple[int, int]]:
         if spp_per_pass is None:
@@ -184,9 +207,10 @@ class TileRenderer:
         return [(s, min(s + spp_per_pass, self.spp)) for s in range(0, self.spp, spp_per_pass)]
 
     def result(self, film: Film, seconds: float, interrupted: bool = False,
-               **extra) -> "RenderResult":
+               consume: bool = False, **extra) -> "RenderResult":
+        """The render's result; ``consume`` turns the film's sums into the mean in place."""
         r = self.loaded.model.render
-        return RenderResult(film.mean(), film.count.copy(), seconds, film.rays,
+        return RenderResult(film.mean(in_place=consume), film.count.copy(), seconds, film.rays,
                             self.loaded.model.scene.name or self.loaded.source, self.seed,
                             r.exposure_stops, interrupted,
                             {"device": self.device, "triangles": self.packed.n_triangles,
@@ -242,10 +266,12 @@ def render(scene: LoadedScene | str | dict, *, spp: int | None = None,
     pool = ThreadPoolExecutor(max_workers=n_threads)
     try:
         for s0, s1 in passes:
-            futures = [pool.submit(tr.run, k, s0, s1) for k in range(len(tr.tiles))]
-            results = [f.result() for f in futures]
-            for k, (xyz, nr) in enumerate(results):  # fixed order: independent of timing
-                film.add(tr.tiles[k], xyz, s1 - s0, nr)
+            futures = {pool.submit(tr.run, k, s0, s1): k for k in range(len(tr.tiles))}
+            # Tiles own disjoint pixels and a pass ends before the next starts, so merging
+            # in completion order adds each pixel's samples in pass order: bit-identical.
+            for f in as_completed(futures):
+                xyz, nr = f.result()
+                film.add(tr.tiles[futures[f]], xyz, s1 - s0, nr)
             bar.update(1)
             if time_budget is not None and time.perf_counter() - t0 >= time_budget:
                 break
@@ -254,7 +280,8 @@ def render(scene: LoadedScene | str | dict, *, spp: int | None = None,
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
         bar.close()
-    return tr.result(film, time.perf_counter() - t0, interrupted, threads=n_threads)
+    return tr.result(film, time.perf_counter() - t0, interrupted, consume=True,
+                     threads=n_threads)
 
 
 def _check_device(device: str) -> None:
