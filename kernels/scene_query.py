@@ -57,25 +57,30 @@ def intersect_shape(s: ShapeK, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float)
 
 @wp.func
 def mesh_hit(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float, best: Hit) -> Hit:
-    q = wp.mesh_query_ray(sc.mesh, o, d, tmax)
-    if not q.result or q.t <= 0.0:
+    # The BVH is float32 whatever the working precision (a float64 build of these funcs,
+    # spectral.bench_optics): query it in float32 explicitly and convert the answer back.
+    q = wp.mesh_query_ray(sc.mesh, wp.vec3f(o), wp.vec3f(d), wp.float32(tmax))
+    t = float(q.t)
+    if not q.result or t <= 0.0:
         return best
     h = best
     f = q.face
     i0 = sc.mesh_idx[3 * f]
     i1 = sc.mesh_idx[3 * f + 1]
     i2 = sc.mesh_idx[3 * f + 2]
-    w = 1.0 - q.u - q.v
+    u = float(q.u)
+    v = float(q.v)
+    w = 1.0 - u - v
     h.found = 1
-    h.t = q.t
-    h.p = o + q.t * d
-    h.ng = wp.normalize(q.normal)
+    h.t = t
+    h.p = o + t * d
+    h.ng = wp.normalize(wp.vec3(q.normal))
     h.ns = h.ng
     if (sc.face_flags[f] & 1) != 0:
-        ns = q.u * sc.mesh_vn[i0] + q.v * sc.mesh_vn[i1] + w * sc.mesh_vn[i2]
+        ns = u * sc.mesh_vn[i0] + v * sc.mesh_vn[i1] + w * sc.mesh_vn[i2]
         if wp.length(ns) > 0.0:
             h.ns = wp.normalize(ns)
-    h.uv = q.u * sc.mesh_uv[i0] + q.v * sc.mesh_uv[i1] + w * sc.mesh_uv[i2]
+    h.uv = u * sc.mesh_uv[i0] + v * sc.mesh_uv[i1] + w * sc.mesh_uv[i2]
     h.material = sc.face_mat[f]
     h.closed = (sc.face_flags[f] >> 1) & 1
     h.light = -1

@@ -1,0 +1,262 @@
+"""The path of one ray through the scene, event by event: the kernel of the optics bench.
+
+At every surface the ray meets, the kernel takes the renderer's decisions with the
+renderer's own funcs, as :func:`kernels.whitted.trace_whitted` does: the closest hit from
+:func:`~kernels.scene_query.intersect_scene`; the normal turned to the incident side; the
+media on both sides from the medium stack (a closed solid pushes its medium on entry and
+removes it on exit, an open surface changes no medium); n(λ) from
+:func:`~kernels.scene_query.material_ior4`; the refracted direction from
+:func:`~kernels.optics.refract_dir`, Snell's law eq. (10) of [SHADING],
+``n_i sin α_i = n_t sin α_t``; the exact unpolarised Fresnel reflectance R from
+:func:`~kernels.optics.fresnel_dielectric`; total internal reflection (``ok = False``) as a
+reflection of weight 1, never a NaN; Beer–Lambert absorption along the way. What it writes
+instead of radiance is one :class:`PathEvent` per event.
+
+A split at glass (a reflected and a refracted ray, weights R·Kt and (1 − R)·Kt) follows one
+branch, or, in tree mode, both: depth first, with an explicit fixed-size stack of
+:class:`PathRay` entries (Warp has no recursion), each event naming the event that produced
+its incoming ray. In single-branch mode the k-th split of the path takes ``choices[k]`` when
+``k < n_choices`` and ``default_branch`` after that; a total internal reflection is not a
+split (there is no choice to make).
+
+One wavelength per ray: the four hero slots all carry λ, so ``material_ior4`` gives n(λ) in
+each and only slot 0 is read. Frosted glass is traced along its ideal (unfrosted) direction.
+
+Precision: the file is written in the working precision (``float``, ``wp.vec3``); the host
+(:mod:`spectral.bench_optics`) builds a float64 twin of it, and of the kernel modules it
+imports, by one type substitution of the same source.
+
+References: [SHADING] the lecture on surface shading methods, eq. (10); [Whitted1980]
+T. Whitted, "An improved illumination model for shaded display", CACM 23(6), 343-349 (1980),
+doi:10.1145/358876.358882.
+"""
+
+import warp as wp
+
+from kernels.optics import fresnel_conductor, fresnel_dielectric, reflect_dir, refract_dir
+from kernels.scene_query import (Hit, absorption4, intersect_scene, material_ior4, medium_push,
+                                 medium_remove, medium_top, offset_point)
+from kernels.spectra import spectrum_at
+from kernels.structs import MaterialK, SceneK
+
+EVENT_REFLECT = wp.constant(0)
+EVENT_REFRACT = wp.constant(1)
+EVENT_TIR = wp.constant(2)
+EVENT_ABSORB = wp.constant(3)
+EVENT_ESCAPE = wp.constant(4)
+
+# A split's branches are named by the kinds of their events: 0 reflected, 1 refracted.
+BRANCH_REFLECT = wp.constant(0)
+BRANCH_REFRACT = wp.constant(1)
+
+PATH_STACK = wp.constant(64)
+
+
+@wp.struct
+class PathEvent:
+    kind: int            # EVENT_*
+    parent: int          # index of the event that produced the incoming ray, −1 for the first
+    depth: int           # surfaces met before this one
+    material: int        # material index of the surface, −1 for an escape
+    point: wp.vec3       # the hit point (an escape: where the last ray started)
+    d_in: wp.vec3        # incoming direction (unit)
+    d_out: wp.vec3       # outgoing direction (unit; 0 for an absorption)
+    normal: wp.vec3      # surface normal on the incident side, dot(d_in, normal) ≤ 0
+    n_i: float           # index on the incident side at λ
+    n_t: float           # index on the far side at λ (= n_i for an open surface)
+    fresnel: float       # R at the interface (1 under TIR, 0 without a Fresnel split)
+    weight: float        # throughput of the outgoing ray, absorption included
+
+
+@wp.struct
+class PathRay:
+    o: wp.vec3
+    d: wp.vec3
+    w: float
+    media: wp.vec4i
+    count: int           # media on the stack
+    depth: int
+    parent: int
+    splits: int          # glass splits taken so far (indexes the choices)
+
+
+@wp.func
+def path_ray(o: wp.vec3, d: wp.vec3, w: float, media: wp.vec4i, count: int, depth: int,
+             parent: int, splits: int) -> PathRay:
+    r = PathRay()
+    r.o = o
+    r.d = d
+    r.w = w
+    r.media = media
+    r.count = count
+    r.depth = depth
+    r.parent = parent
+    r.splits = splits
+    return r
+
+
+@wp.func
+def path_event(kind: int, ray: PathRay, material: int, p: wp.vec3, d_out: wp.vec3,
+               normal: wp.vec3, n_i: float, n_t: float, fresnel: float,
+               weight: float) -> PathEvent:
+    e = PathEvent()
+    e.kind = kind
+    e.parent = ray.parent
+    e.depth = ray.depth
+    e.material = material
+    e.point = p
+    e.d_in = ray.d
+    e.d_out = d_out
+    e.normal = normal
+    e.n_i = n_i
+    e.n_t = n_t
+    e.fresnel = fresnel
+    e.weight = weight
+    return e
+
+
+@wp.func
+def incident_normals(hit: Hit, d: wp.vec3):
+    """(ng, ns, front): geometric and shading normals turned to the incident side, as the
+    renderer turns them; a shading normal facing away from the ray falls back to ng."""
+    front = wp.dot(d, hit.ng) < 0.0
+    ng = hit.ng
+    ns = hit.ns
+    if not front:
+        ng = -ng
+        ns = -ns
+    if wp.dot(ns, d) >= 0.0:
+        ns = ng
+    return ng, ns, front
+
+
+@wp.func
+def media_beyond(sc: SceneK, hit: Hit, front: bool, media: wp.vec4i, count: int,
+                 lam: wp.vec4):
+    """(n_t, media, count) past the surface: entering a closed solid pushes its medium,
+    leaving it removes it; an open surface changes nothing."""
+    if hit.closed == 0:
+        return material_ior4(sc, medium_top(media, count), lam)[0], media, count
+    if front:
+        m2, c2 = medium_push(media, count, hit.material)
+        return material_ior4(sc, hit.material, lam)[0], m2, c2
+    m3, c3 = medium_remove(media, count, hit.material)
+    return material_ior4(sc, medium_top(m3, c3), lam)[0], m3, c3
+
+
+@wp.func
+def mirror_weight(sc: SceneK, m: MaterialK, cos_i: float, n_out: float, lam: float) -> float:
+    """Kr times the mirror's reflectance at λ, times the conductor Fresnel term if it has
+    n, k (the renderer's reflected branch of a mirror)."""
+    w = m.kr * spectrum_at(sc.spectra, m.reflect, lam)
+    if m.cond_n >= 0:
+        n = spectrum_at(sc.spectra, m.cond_n, lam)
+        k = spectrum_at(sc.spectra, m.cond_k, lam)
+        w = w * fresnel_conductor(cos_i, n / n_out, k / n_out)
+    return w
+
+
+@wp.func
+def split_choice(choices: wp.array(dtype=int), n_choices: int, splits: int,
+                 default_branch: int) -> int:
+    if splits < n_choices:
+        return choices[splits]
+    return default_branch
+
+
+@wp.func
+def pick_branch(b: int, refl: PathRay, refr: PathRay) -> PathRay:
+    """Branch b of a split: 0 the reflected ray (EVENT_REFLECT), 1 the refracted one."""
+    if b == 0:
+        return refl
+    return refr
+
+
+@wp.kernel
+def trace_path_events(sc: SceneK, origins: wp.array(dtype=wp.vec3),
+                      dirs: wp.array(dtype=wp.vec3), lam_nm: wp.array(dtype=float),
+                      media0: wp.array(dtype=wp.vec4i), count0: wp.array(dtype=int),
+                      choices: wp.array(dtype=int), n_choices: int, default_branch: int,
+                      tree: int, min_weight: float, events: wp.array2d(dtype=PathEvent),
+                      counts: wp.array(dtype=int), truncated: wp.array(dtype=int)):
+    """The events of ray ``r`` (a thread a ray), at most ``events.shape[1]`` of them."""
+    r = wp.tid()
+    cap = events.shape[1]
+    lam = wp.vec4(lam_nm[r])
+    stack = wp.zeros(shape=PATH_STACK, dtype=PathRay)
+    stack[0] = path_ray(origins[r], wp.normalize(dirs[r]), 1.0, media0[r], count0[r], 0, -1, 0)
+    n = int(1)
+    ne = int(0)
+    cut = int(0)
+    while n > 0 and ne < cap:
+        n -= 1
+        ray = stack[n]
+        n_i = material_ior4(sc, medium_top(ray.media, ray.count), lam)[0]
+        hit = intersect_scene(sc, ray.o, ray.d, 1.0e30)
+        if hit.found == 0:
+            events[r, ne] = path_event(EVENT_ESCAPE, ray, -1, ray.o, ray.d, wp.vec3(0.0), n_i,
+                                       n_i, 0.0, ray.w)
+            ne += 1
+            continue
+        w = ray.w * absorption4(sc, medium_top(ray.media, ray.count), lam, hit.t)[0]
+        m = sc.materials[hit.material]
+        ng, ns, front = incident_normals(hit, ray.d)
+        cos_i = wp.clamp(-wp.dot(ray.d, ns), 0.0, 1.0)
+        r_dir = reflect_dir(ray.d, ns)
+        if wp.dot(r_dir, ng) <= 0.0:
+            r_dir = reflect_dir(ray.d, ng)
+        p_out = offset_point(hit.p, ng, sc.ray_eps)
+        w_mirror = 0.0
+        if m.kr > 0.0:
+            w_mirror = mirror_weight(sc, m, cos_i, n_i, lam[0])
+        refl = path_ray(p_out, r_dir, w, ray.media, ray.count, ray.depth + 1, ne, ray.splits)
+        if m.kt <= 0.0:  # opaque: a mirror reflects, anything else ends the path
+            if m.kr > 0.0 and n < PATH_STACK:
+                refl.w = w * w_mirror
+                events[r, ne] = path_event(EVENT_REFLECT, ray, hit.material, hit.p, r_dir, ns,
+                                           n_i, n_i, 0.0, refl.w)
+                stack[n] = refl
+                n += 1
+            else:
+                events[r, ne] = path_event(EVENT_ABSORB, ray, hit.material, hit.p,
+                                           wp.vec3(0.0), ns, n_i, n_i, 0.0, w)
+            ne += 1
+            continue
+        n_t, media_t, count_t = media_beyond(sc, hit, front, ray.media, ray.count, lam)
+        R = float(0.0)
+        if sc.fresnel_split != 0 and m.fresnel != 0:
+            R = fresnel_dielectric(cos_i, n_t / n_i)
+        ok, t_dir = refract_dir(ray.d, ns, n_t / n_i)
+        if not ok:  # TIR: the reflected branch carries the whole weight (Kt, as the renderer)
+            refl.w = w * m.kt
+            events[r, ne] = path_event(EVENT_TIR, ray, hit.material, hit.p, r_dir, ns, n_i, n_t,
+                                       1.0, refl.w)
+            ne += 1
+            if n < PATH_STACK:
+                stack[n] = refl
+                n += 1
+            else:
+                cut = 1
+            continue
+        refl.w = w * (R * m.kt + w_mirror)
+        refl.splits = ray.splits + 1
+        refr = path_ray(offset_point(hit.p, -ng, sc.ray_eps), t_dir, w * (1.0 - R) * m.kt,
+                        media_t, count_t, ray.depth + 1, ne, ray.splits + 1)
+        choice = split_choice(choices, n_choices, ray.splits, default_branch)
+        # Tree mode pushes the reflected branch first, so the refracted one is walked first.
+        for b in range(2):
+            child = pick_branch(b, refl, refr)
+            wanted = b == choice
+            if tree != 0:
+                wanted = child.w > min_weight
+            if wanted and (ne >= cap or n >= PATH_STACK):
+                cut = 1
+            elif wanted:
+                child.parent = ne
+                events[r, ne] = path_event(b, ray, hit.material, hit.p,
+                                           child.d, ns, n_i, n_t, R, child.w)
+                ne += 1
+                stack[n] = child
+                n += 1
+    counts[r] = ne
+    truncated[r] = int(n > 0 or cut != 0)
