@@ -164,12 +164,75 @@ def split_choice(choices: wp.array(dtype=int), n_choices: int, splits: int,
     return default_branch
 
 
+@wp.struct
+class Scatter:
+    kind: int            # EVENT_ABSORB, EVENT_REFLECT (a mirror), EVENT_TIR, or SPLIT
+    ns: wp.vec3          # normal on the incident side
+    n_i: float
+    n_t: float
+    fresnel: float
+    refl: PathRay        # the reflected ray (mirror, TIR, or a split's reflected branch)
+    refr: PathRay        # a split's refracted ray
+
+
+SPLIT = wp.constant(-1)
+
+
 @wp.func
-def pick_branch(b: int, refl: PathRay, refr: PathRay) -> PathRay:
+def scatter(sc: SceneK, hit: Hit, ray: PathRay, lam: wp.vec4, event: int) -> Scatter:
+    """What the renderer does at this hit (kernels.whitted.trace_whitted): the outgoing rays
+    with their weights and media, for the event numbered ``event``."""
+    out = Scatter()
+    m = sc.materials[hit.material]
+    cur = medium_top(ray.media, ray.count)
+    w = ray.w * absorption4(sc, cur, lam, hit.t)[0]
+    ng, ns, front = incident_normals(hit, ray.d)
+    cos_i = wp.clamp(-wp.dot(ray.d, ns), 0.0, 1.0)
+    r_dir = reflect_dir(ray.d, ns)
+    if wp.dot(r_dir, ng) <= 0.0:
+        r_dir = reflect_dir(ray.d, ng)
+    out.ns = ns
+    out.n_i = material_ior4(sc, cur, lam)[0]
+    out.n_t = out.n_i
+    out.fresnel = 0.0
+    w_mirror = float(0.0)
+    if m.kr > 0.0:
+        w_mirror = mirror_weight(sc, m, cos_i, out.n_i, lam[0])
+    out.refl = path_ray(offset_point(hit.p, ng, sc.ray_eps), r_dir, w * w_mirror, ray.media,
+                        ray.count, ray.depth + 1, event, ray.splits)
+    out.refr = out.refl
+    if m.kt <= 0.0:  # opaque: a mirror reflects, anything else ends the path
+        out.kind = EVENT_ABSORB
+        out.refl.w = w
+        if m.kr > 0.0:
+            out.kind = EVENT_REFLECT
+            out.refl.w = w * w_mirror
+        return out
+    n_t, media_t, count_t = media_beyond(sc, hit, front, ray.media, ray.count, lam)
+    out.n_t = n_t
+    if sc.fresnel_split != 0 and m.fresnel != 0:
+        out.fresnel = fresnel_dielectric(cos_i, n_t / out.n_i)
+    ok, t_dir = refract_dir(ray.d, ns, n_t / out.n_i)
+    if not ok:  # TIR: the reflected ray carries the whole weight (Kt, as the renderer)
+        out.kind = EVENT_TIR
+        out.fresnel = 1.0
+        out.refl.w = w * m.kt
+        return out
+    out.kind = SPLIT
+    out.refl.w = w * (out.fresnel * m.kt + w_mirror)
+    out.refl.splits = ray.splits + 1
+    out.refr = path_ray(offset_point(hit.p, -ng, sc.ray_eps), t_dir,
+                        w * (1.0 - out.fresnel) * m.kt, media_t, count_t, ray.depth + 1, event,
+                        ray.splits + 1)
+    return out
+
+
+@wp.func
+def pick_branch(b: int, s: Scatter) -> PathRay:
     """Branch b of a split: 0 the reflected ray (EVENT_REFLECT), 1 the refracted one."""
     if b == 0:
-        return refl
-    return refr
+        return s.refl
+    return s.refr
 
 
 @wp.kernel
@@ -191,61 +254,31 @@ def trace_path_events(sc: SceneK, origins: wp.array(dtype=wp.vec3),
     while n > 0 and ne < cap:
         n -= 1
         ray = stack[n]
-        n_i = material_ior4(sc, medium_top(ray.media, ray.count), lam)[0]
         hit = intersect_scene(sc, ray.o, ray.d, 1.0e30)
         if hit.found == 0:
+            n_i = material_ior4(sc, medium_top(ray.media, ray.count), lam)[0]
             events[r, ne] = path_event(EVENT_ESCAPE, ray, -1, ray.o, ray.d, wp.vec3(0.0), n_i,
                                        n_i, 0.0, ray.w)
             ne += 1
             continue
-        w = ray.w * absorption4(sc, medium_top(ray.media, ray.count), lam, hit.t)[0]
-        m = sc.materials[hit.material]
-        ng, ns, front = incident_normals(hit, ray.d)
-        cos_i = wp.clamp(-wp.dot(ray.d, ns), 0.0, 1.0)
-        r_dir = reflect_dir(ray.d, ns)
-        if wp.dot(r_dir, ng) <= 0.0:
-            r_dir = reflect_dir(ray.d, ng)
-        p_out = offset_point(hit.p, ng, sc.ray_eps)
-        w_mirror = 0.0
-        if m.kr > 0.0:
-            w_mirror = mirror_weight(sc, m, cos_i, n_i, lam[0])
-        refl = path_ray(p_out, r_dir, w, ray.media, ray.count, ray.depth + 1, ne, ray.splits)
-        if m.kt <= 0.0:  # opaque: a mirror reflects, anything else ends the path
-            if m.kr > 0.0 and n < PATH_STACK:
-                refl.w = w * w_mirror
-                events[r, ne] = path_event(EVENT_REFLECT, ray, hit.material, hit.p, r_dir, ns,
-                                           n_i, n_i, 0.0, refl.w)
-                stack[n] = refl
-                n += 1
-            else:
-                events[r, ne] = path_event(EVENT_ABSORB, ray, hit.material, hit.p,
-                                           wp.vec3(0.0), ns, n_i, n_i, 0.0, w)
+        s = scatter(sc, hit, ray, lam, ne)
+        if s.kind != SPLIT:  # absorb, mirror or TIR: one outgoing ray at most
+            d_out = s.refl.d
+            if s.kind == EVENT_ABSORB:
+                d_out = wp.vec3(0.0)
+            events[r, ne] = path_event(s.kind, ray, hit.material, hit.p, d_out, s.ns, s.n_i,
+                                       s.n_t, s.fresnel, s.refl.w)
             ne += 1
-            continue
-        n_t, media_t, count_t = media_beyond(sc, hit, front, ray.media, ray.count, lam)
-        R = float(0.0)
-        if sc.fresnel_split != 0 and m.fresnel != 0:
-            R = fresnel_dielectric(cos_i, n_t / n_i)
-        ok, t_dir = refract_dir(ray.d, ns, n_t / n_i)
-        if not ok:  # TIR: the reflected branch carries the whole weight (Kt, as the renderer)
-            refl.w = w * m.kt
-            events[r, ne] = path_event(EVENT_TIR, ray, hit.material, hit.p, r_dir, ns, n_i, n_t,
-                                       1.0, refl.w)
-            ne += 1
-            if n < PATH_STACK:
-                stack[n] = refl
+            if s.kind != EVENT_ABSORB and n < PATH_STACK:
+                stack[n] = s.refl
                 n += 1
-            else:
+            elif s.kind != EVENT_ABSORB:
                 cut = 1
             continue
-        refl.w = w * (R * m.kt + w_mirror)
-        refl.splits = ray.splits + 1
-        refr = path_ray(offset_point(hit.p, -ng, sc.ray_eps), t_dir, w * (1.0 - R) * m.kt,
-                        media_t, count_t, ray.depth + 1, ne, ray.splits + 1)
         choice = split_choice(choices, n_choices, ray.splits, default_branch)
         # Tree mode pushes the reflected branch first, so the refracted one is walked first.
         for b in range(2):
-            child = pick_branch(b, refl, refr)
+            child = pick_branch(b, s)
             wanted = b == choice
             if tree != 0:
                 wanted = child.w > min_weight
@@ -253,8 +286,8 @@ def trace_path_events(sc: SceneK, origins: wp.array(dtype=wp.vec3),
                 cut = 1
             elif wanted:
                 child.parent = ne
-                events[r, ne] = path_event(b, ray, hit.material, hit.p,
-                                           child.d, ns, n_i, n_t, R, child.w)
+                events[r, ne] = path_event(b, ray, hit.material, hit.p, child.d, s.ns, s.n_i,
+                                           s.n_t, s.fresnel, child.w)  # kind b: the branch
                 ne += 1
                 stack[n] = child
                 n += 1

@@ -509,7 +509,7 @@ def format_table(results: list[CheckResult]) -> str:
     return "\n".join(lines)
 
 
-def markdown_report(results: list[CheckResult], seconds: float | None = None) -> str:
+def markdown_report(results: list[CheckResult]) -> str:
     """``results/physics.md``: the table, what each precision meets, and how it was made."""
     lines = ["# Physics checks of the optics bench", "",
              "Written by `spectral check` (spectral/physics_checks.py). Every ray is traced by "
@@ -525,8 +525,7 @@ def markdown_report(results: list[CheckResult], seconds: float | None = None) ->
                      f"{_fmt(r.error)} | {_fmt(r.tolerance)} | {r.unit} | "
                      f"{'yes' if r.passed else '**NO**'} |")
     n_fail = sum(not r.passed for r in results)
-    lines += ["", f"{len(results) - n_fail} of {len(results)} checks pass"
-              + (f" ({seconds:.1f} s)." if seconds is not None else ".")]
+    lines += ["", f"{len(results) - n_fail} of {len(results)} checks pass."]
     return "\n".join(lines) + "\n"
 
 
@@ -580,10 +579,11 @@ def main(precisions=("float32", "float64"), families=None, out_md=None) -> int:
     t0 = time.perf_counter()
     results = run_checks(precisions, families)
     secs = time.perf_counter() - t0
-    print(format_table(results))
+    print(format_table(results) + f" ({secs:.1f} s)")
     if out_md is not None:
         from pathlib import Path
 
         Path(out_md).parent.mkdir(parents=True, exist_ok=True)
-        Path(out_md).write_text(markdown_report(results, secs), encoding="utf-8")
+        Path(out_md).write_text(markdown_report(results), encoding="utf-8")
+        print(f"wrote {out_md}")
     return 0 if all(r.passed for r in results) else 1

@@ -227,3 +227,57 @@ def test_wavelength_colours_and_bench_scenes():
     assert np.argmax(blue) == 2 and np.argmax(green) == 1 and np.argmax(red) == 0
     for name in ("bench-prism", "bench-lens", "bench-drop"):
         assert name in scenes.names() and scenes.description(name)
+
+
+# --------------------------------------------------------------------------- independent reference
+
+@pytest.mark.filterwarnings("ignore")
+@pytest.mark.parametrize("precision,atol_m,atol_deg", [("float32", 5e-5, 1e-3),
+                                                       ("float64", 1e-8, 1e-8)])
+def test_singlet_and_prism_against_optiland(precision, atol_m, atol_deg):
+    """optiland's sequential real-ray trace (an optical-design package, not this project) of
+    the same singlet and prism: back focal distances of real rays and prism deviations."""
+    optiland = pytest.importorskip("optiland")
+    import optiland.backend as be
+    from optiland import optic
+    from spectral.dispersion import FRAUNHOFER_NM
+
+    def system(surfaces, epd_mm, wl_um):
+        o = optic.Optic()
+        o.surfaces.add(index=0, radius=be.inf, thickness=be.inf)
+        for i, s in enumerate(surfaces, 1):
+            o.surfaces.add(index=i, **s)
+        o.surfaces.add(index=len(surfaces) + 1)
+        o.set_aperture(aperture_type="EPD", value=epd_mm)
+        o.fields.set_type(field_type="angle")
+        o.fields.add(y=0)
+        o.wavelengths.add(value=wl_um, is_primary=True)
+        return o
+
+    lens = pc.LENS  # metres; optiland works in mm
+    lens_tracer = PathTracer({"materials": {"g": {"kt": 1.0, "ior": "N-BK7"}},
+                              "objects": [{"type": "lens", **lens, "material": "g"}]}, precision)
+    prism_tracer = PathTracer({"materials": {"g": {"kt": 1.0, "ior": "N-SF11"}},
+                               "objects": [{"type": "prism", "side": 1.0, "apex_deg": 60.0,
+                                            "length": 2.0, "material": "g"}]}, precision)
+    heights = np.array([0.0015, 0.06, 0.135])
+    theta1 = np.radians([55.0, 62.0, 70.0])
+    semi_mm = lens["diameter"] / 2 * 1e3
+    for line in ("F", "d", "C"):
+        lam = FRAUNHOFER_NM[line]
+        singlet = system([{"radius": lens["r1"] * 1e3, "thickness": lens["thickness"] * 1e3,
+                           "material": "N-BK7", "is_stop": True},
+                          {"radius": lens["r2"] * 1e3, "thickness": 400.0}],
+                         2 * semi_mm, lam * 1e-3)
+        r = singlet.trace_generic(0.0, 0.0, 0.0, heights * 1e3 / semi_mm, lam * 1e-3)
+        y, z, m, nz = (np.asarray(v, float) for v in (r.y, r.z, r.M, r.N))
+        expect = (z - y * nz / m) * 1e-3 - lens["thickness"]
+        np.testing.assert_allclose(pc._lens_bfl_traced(lens_tracer, lam, heights), expect,
+                                   atol=atol_m, rtol=0)
+        dev = pc._prism_deviation_traced(prism_tracer, lam, theta1)
+        for th, got in zip(theta1, dev):
+            o = system([{"thickness": 10.0, "material": "N-SF11", "is_stop": True, "rx": th},
+                        {"thickness": 20.0, "rx": th - math.radians(60.0)}], 1.0, lam * 1e-3)
+            ray = o.trace_generic(0.0, 0.0, 0.0, 0.0, lam * 1e-3)
+            ref = math.degrees(math.acos(float(np.asarray(ray.N, float).ravel()[0])))
+            assert math.degrees(got) == pytest.approx(ref, abs=atol_deg)
