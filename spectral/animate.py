@@ -294,7 +294,7 @@ def render_animation(scene: LoadedScene | str | dict, frames: int, sweep: Sweep 
         own = client is None
         cluster = None
         if own:
-            client, cluster = connect(scheduler, workers)
+            client, cluster = connect(scheduler, workers, device=device)
         try:
             futs = [client.submit(_frame_render, sc.model, sc.source,
                                   str(Path(sc.base_dir).resolve()), values[i], kw,

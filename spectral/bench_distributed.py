@@ -41,6 +41,14 @@ def _machine() -> str:
             f"{platform.system()} {platform.release()}, Python {platform.python_version()}")
 
 
+def _load() -> str:
+    # The machine may be shared: the load average says how far to trust the timings.
+    try:
+        return "load average " + ", ".join(f"{v:.2f}" for v in os.getloadavg())
+    except OSError:
+        return "load average unknown"
+
+
 def _versions() -> str:
     import dask
     import distributed
@@ -60,6 +68,9 @@ def _parse(argv):
     p.add_argument("--spp", type=positive_int, default=64, help="samples per pixel (64)")
     p.add_argument("--workers", default=None,
                    help="comma-separated cluster sizes (default: 1 and one per core)")
+    p.add_argument("--repeat", type=positive_int, default=2,
+                   help="time each render this many times and keep the best (2): the "
+                        "machine may be shared")
     p.add_argument("--tile", type=positive_int, default=None,
                    help="tile side for the cluster (default spectral.distributed.DIST_TILE)")
     return p.parse_args(argv)
@@ -88,11 +99,14 @@ def main(argv: list[str] | None = None) -> int:
     print(f"spectral bench distributed: {args.scene} {w}x{h}, {args.spp} spp")
     print(f"machine: {_machine()}")
     print(f"software: {_versions()}")
+    print(f"before: {_load()}")
     render(loaded, size=(16, 16), spp=1)  # the kernels loaded, as on a warm worker
-    t = time.perf_counter()
-    local = render(loaded, size=args.size, spp=args.spp)
-    t_local = time.perf_counter() - t
-    print(f"local threaded render ({cores} threads): {t_local:.2f} s, "
+    t_local = float("inf")
+    for _ in range(args.repeat):
+        t = time.perf_counter()
+        local = render(loaded, size=args.size, spp=args.spp)
+        t_local = min(t_local, time.perf_counter() - t)
+    print(f"local threaded render ({cores} threads, best of {args.repeat}): {t_local:.2f} s, "
           f"{local.rays / t_local / 1e6:.2f} Mrays/s")
     print()
     head = (f"{'workers':>7}  {'cluster start':>13}  {'kernel load':>11}  {'render':>8}  "
@@ -103,17 +117,19 @@ def main(argv: list[str] | None = None) -> int:
     job = make_job(loaded, plan)
     for n in sizes:
         t = time.perf_counter()
-        client, cluster = connect(workers=n)
+        client, cluster = connect(workers=n, device=None)  # loaded here already
         try:
             client.wait_for_workers(n, timeout=120)
             t_start = time.perf_counter() - t
             t = time.perf_counter()
             client.run(warm, job)          # every worker: load kernels, pack the scene
             t_load = time.perf_counter() - t
-            t = time.perf_counter()
-            res = render_distributed(loaded, client=client, size=args.size, spp=args.spp,
-                                     tile=tile)
-            t_render = time.perf_counter() - t
+            t_render = float("inf")
+            for _ in range(args.repeat):
+                t = time.perf_counter()
+                res = render_distributed(loaded, client=client, size=args.size, spp=args.spp,
+                                         tile=tile)
+                t_render = min(t_render, time.perf_counter() - t)
         finally:
             client.close()
             cluster.close()
@@ -122,8 +138,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{n:>7}  {t_start:>11.2f} s  {t_load:>9.2f} s  {t_render:>6.2f} s  "
               f"{t_local / t_render:>7.2f}x  {t_local / cold:>12.2f}x  "
               f"{'yes (bit for bit)' if same else 'NO'}")
+    print(f"after: {_load()}")
     print()
     print(f"{plan.units} work units ({len(plan.tiles)} tiles of {tile} px x "
           f"{len(plan.passes)} passes); speed-up = local threaded time / cluster time on "
-          "this machine; 'with start-up' adds cluster start and the first kernel load.")
+          f"this machine (best of {args.repeat} each); 'with start-up' adds cluster start "
+          "and the first kernel load.")
     return 0

@@ -57,8 +57,9 @@ def scene_hash(loaded: LoadedScene) -> str:
 
     The validated model is hashed as canonical JSON, with the fields a render may override
     (size, spp, seed: checked separately as effective values) and the display settings
-    (exposure, tone mapping: applied only when the film becomes a PNG) left out; the bytes of referenced mesh, texture and background
-    files are hashed too, so an edited mesh does not resume into an old film.
+    (exposure, tone mapping: applied only when the film becomes a PNG) left out; the bytes
+    of referenced mesh, texture and background files are hashed too, so an edited mesh does
+    not resume into an old film.
     """
     data = loaded.model.model_dump(mode="json")
     render = dict(data.get("render", {}))

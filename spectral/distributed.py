@@ -150,8 +150,12 @@ _ADDRESS = re.compile(r"^[a-z][a-z0-9+]*://[^\s/]+:\d+/?$")
 
 
 def connect(scheduler: str | None = None, workers: int | None = None, *,
-            timeout: float = 10.0):
+            timeout: float = 10.0, device: str | None = "cpu"):
     """A Dask client: to ``scheduler`` (``tcp://HOST:PORT``), or to a new LocalCluster.
+
+    Before a LocalCluster starts, the kernel module is loaded here once for ``device``
+    (``None``: skip): its workers share this machine's Warp kernel cache, and on a cold
+    cache one compile here beats every worker compiling the same module at once.
 
     Returns
     -------
@@ -171,8 +175,14 @@ def connect(scheduler: str | None = None, workers: int | None = None, *,
         except (OSError, TimeoutError) as exc:
             raise ClusterError(f"--scheduler {scheduler}: cannot connect "
                                f"({type(exc).__name__}: {exc})") from None
-    from spectral.render_trace import default_threads
+    from spectral.render_trace import _check_device, default_threads
 
+    if device is not None:
+        from spectral._warp import wp  # noqa: I001  (quiet initialisation first)
+        from kernels.whitted import render_whitted
+
+        _check_device(device)  # the LocalCluster's workers see this machine's devices
+        wp.load_module(render_whitted.module, device=device)
     n = workers or default_threads()
     # One thread per worker: a Warp CPU launch uses one core, and processes sidestep the GIL
     # between launches (unpacking, merging) that threads would share.
@@ -243,12 +253,9 @@ def render_distributed(scene: LoadedScene | str | dict, *, client=None,
         Bit-identical to the local ``render`` of the same scene and seed.
     """
     from spectral.checkpoint import Checkpointer, open_or_start, plan_render
-    from spectral.render_trace import _check_device
 
     distributed = require_distributed()
     loaded = scene if isinstance(scene, LoadedScene) else load_scene(scene, overrides)
-    if device != "cpu" and client is None and scheduler is None:
-        _check_device(device)  # a LocalCluster's workers see this machine's devices
     t0 = time.perf_counter()
     plan, prog, before, resumed = open_or_start(
         checkpoint, resume, lambda t: plan_render(loaded, size=size, spp=spp, seed=seed,
@@ -260,8 +267,13 @@ def render_distributed(scene: LoadedScene | str | dict, *, client=None,
     job = make_job(loaded, plan, device, hook)
     cluster = None
     own = client is None
+    if prog.complete:  # a finished checkpoint: nothing to run, no cluster to start
+        return film_result(loaded, prog.film, before, plan.seed, False,
+                           {"device": device, "distributed": True, "tile": plan.tile,
+                            "units": plan.units, "checkpoint": str(checkpoint),
+                            "resumed": resumed})
     if own:
-        client, cluster = connect(scheduler, workers)
+        client, cluster = connect(scheduler, workers, device=device)
     nonce = uuid.uuid4().hex[:8]
     n_threads = _total_threads(client)
     width = window or max(16, 4 * n_threads)
@@ -320,7 +332,8 @@ def render_distributed(scene: LoadedScene | str | dict, *, client=None,
     ckp.maybe(prog, force=True)
     seconds = ckp.elapsed()
     extra = {"device": device, "triangles": triangles, "distributed": True,
-             "workers": n_threads, "scheduler": scheduler or ("LocalCluster" if own else "client"),
+             "workers": n_threads,
+             "scheduler": scheduler or ("LocalCluster" if own else "client"),
              "tile": plan.tile, "units": plan.units,
              "checkpoint": str(checkpoint) if checkpoint else None, "resumed": resumed}
     return film_result(loaded, prog.film, seconds, plan.seed, interrupted, extra)

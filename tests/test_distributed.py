@@ -104,6 +104,10 @@ def test_checkpoint_of_other_settings_is_refused(tmp_path):
         render("glass-slab", size=SIZE, spp=SPP, checkpoint=ck, resume=True)
     with pytest.raises(CheckpointError, match="already exists"):  # never overwritten silently
         render(SCENE, size=SIZE, spp=SPP, checkpoint=ck)
+    # The exposure only changes the PNG, not the film: a resume may change it.
+    brighter = render(SCENE, size=SIZE, spp=SPP, checkpoint=ck, resume=True,
+                      overrides={"render": {"exposure_stops": 3.0}})
+    assert brighter.exposure_stops == 3.0 and brighter.spp == SPP
 
 
 def test_cli_refuses_a_damaged_checkpoint_with_one_line(tmp_path, capsys):
@@ -151,6 +155,26 @@ def test_killed_client_keeps_its_last_checkpoint(reference, tmp_path):
     assert 2 <= left < 8
     done = render(SCENE, size=SIZE, spp=SPP, spp_per_pass=1, checkpoint=ck, resume=True)
     assert_same_image(done, reference)
+
+
+def test_units_arriving_out_of_order_are_merged_in_pass_order():
+    from spectral.checkpoint import Progress, plan_render
+    from spectral.scene import load_scene
+
+    plan = plan_render(load_scene(SCENE), size=(4, 2), spp=3, tile=2, spp_per_pass=1)
+    rng = np.random.default_rng(1)
+    units = {(k, p): rng.normal(size=(2, 2, 3)) * 10.0 ** rng.integers(-8, 8)
+             for k in range(len(plan.tiles)) for p in range(3)}
+    ordered, shuffled = Progress(plan), Progress(plan)
+    for (k, p), x in sorted(units.items(), key=lambda u: (u[0][1], u[0][0])):
+        ordered.offer(k, p, x, 1)
+    arrival = list(units)[::-1]                      # every tile's last pass first
+    merged = [shuffled.offer(k, p, units[(k, p)], 1) for k, p in arrival]
+    assert merged[:2] == [0, 0] and sum(merged) == len(units)
+    assert shuffled.offer(0, 0, units[(0, 0)], 1) == 0  # a unit run twice counts once
+    assert np.array_equal(ordered.film.sums, shuffled.film.sums)
+    assert np.array_equal(shuffled.film.count, np.full((2, 4), 3))
+    assert shuffled.complete and shuffled.film.rays == len(units)
 
 
 # --------------------------------------------------------------------------- animations
@@ -250,6 +274,9 @@ def test_distributed_interrupt_and_resume(client, reference, tmp_path):
     done = render_distributed(SCENE, client=client, size=SIZE, spp=SPP, checkpoint=ck,
                               resume=True)
     assert_same_image(done, reference)
+    again = render_distributed(SCENE, client=client, size=SIZE, spp=SPP, checkpoint=ck,
+                               resume=True)               # finished: nothing left to run
+    assert_same_image(again, reference)
 
 
 def _kill_once(marker: str, tile: int, pass_index: int, k: int, p: int) -> None:
@@ -282,3 +309,15 @@ def test_distributed_frames_equal_local_frames(client, tmp_path):
     for fa, fb in zip(a.frames, b.frames):
         assert np.array_equal(np.load(fa.with_suffix(".npy")), np.load(fb.with_suffix(".npy")))
     assert a.rays == b.rays
+
+
+def test_cli_distributed_with_checkpoint_equals_local(reference, tmp_path, capsys):
+    pytest.importorskip("distributed")
+    from spectral.cli import main
+
+    out = tmp_path / "d.png"
+    rc = main(["render", SCENE, "--size", "48x32", "--spp", str(SPP), "-o", str(out),
+               "--distributed", "--workers", "1", "--checkpoint", "--quiet"])
+    assert rc == 0, capsys.readouterr().err
+    assert out.with_suffix(".ckpt").exists()
+    assert np.array_equal(np.load(out.with_suffix(".npy")), reference.xyz.astype(np.float32))
