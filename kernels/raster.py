@@ -1,14 +1,17 @@
 """Triangle rasterization with flat, Gouraud and Phong shading (Warp kernels).
 
-The pipeline of the source text, sections 2–3, in six kernels:
+The pipeline of the source text, sections 2–3, in seven kernels:
 
 1. ``raster_vertices`` — model-view-projection to clip space, snapping to the fixed-point
-   screen grid, and for Gouraud the intensity at every vertex by the reflection model
-   eq. (1)–(5) (``kernels.shading``) with the vertex normal of eq. (6);
-2. ``raster_bin_count`` — per triangle: trivial reject, back-face culling, the pixel box, the
+   screen grid;
+2. ``raster_bin_count`` — per triangle: trivial reject, back-face culling, the pixel box
+   (a sub-pixel triangle whose box holds one pixel centre is tested against it at once), the
    number of screen tiles it touches; a triangle that crosses the near plane (or the guard
    band) is listed for the host, which clips it in clip space; its pieces come back here;
 3. ``raster_project`` — screen positions of the vertices that clipping made;
+   ``raster_gouraud`` — for Gouraud, the intensity at the vertices of the triangles that are
+   drawn, by the reflection model eq. (1)–(5) (``kernels.shading``) with the vertex normal
+   of eq. (6);
 4. ``raster_bin_write`` — each drawn triangle into the list of every tile it touches;
 5. ``raster_tiles`` — one thread per screen tile walks its triangles: fill rule, z-buffer;
 6. ``raster_shade`` — one thread per tile shades each pixel from its visible triangle: flat
@@ -49,6 +52,9 @@ SUB = wp.constant(256)
 SUB_F = wp.constant(256.0)
 HALF_SUB = wp.constant(128)
 DEPTH_CLEAR = wp.constant(3.0)            # beyond the far plane (NDC z <= 1)
+# Items (vertices, triangles) per thread: a CPU thread's start-up, copying the struct
+# arguments, costs about as much as a vertex, so each thread takes a run of them.
+BLOCK = wp.constant(64)
 
 SHADE_FLAT = wp.constant(0)
 SHADE_GOURAUD = wp.constant(1)
@@ -121,6 +127,7 @@ class ScreenVerts:
     inv_w: wp.array(dtype=float)           # 1 / clip w, for perspective correction
     i_front: wp.array(dtype=wp.vec3)       # Gouraud: intensity at the vertex, eq. (4)/(5)
     i_back: wp.array(dtype=wp.vec3)        # ... for a face seen from behind (normal negated)
+    used: wp.array(dtype=wp.int32)         # = this frame's stamp: a drawn triangle uses it
 
 
 @wp.struct
@@ -191,6 +198,17 @@ def edge_threshold(a: wp.vec2i, b: wp.vec2i) -> wp.int64:
     if dy < 0 or (dy == 0 and dx > 0):
         return wp.int64(0)
     return wp.int64(1)
+
+
+@wp.func
+def covers_pixel(a: wp.vec2i, b: wp.vec2i, c: wp.vec2i, x: int, y: int) -> bool:
+    """Whether the centre of pixel (x, y) is inside triangle (a, b, c), clockwise on screen,
+    under the top-left rule."""
+    px = pixel_centre(x)
+    py = pixel_centre(y)
+    return (edge_fn(b, c, px, py) >= edge_threshold(b, c) and
+            edge_fn(c, a, px, py) >= edge_threshold(c, a) and
+            edge_fn(a, b, px, py) >= edge_threshold(a, b))
 
 
 @wp.func
@@ -362,27 +380,40 @@ def shade_pixel(mesh: MeshArrays, mats: Materials, lit: Lighting, sv: ScreenVert
 
 
 @wp.kernel
-def raster_vertices(mesh: MeshArrays, mats: Materials, lit: Lighting, vp: Viewport,
-                    mvp: wp.mat44, first: int, gouraud: int, sv: ScreenVerts):
-    """Fixed-point screen position, depth, 1/w, and for Gouraud (gouraud = 1 front only, 2
-    both sides) the intensity at vertex first + tid by eq. (1)–(5)."""
-    i = first + wp.tid()
-    p = mesh.pos[i]
-    c = mvp @ wp.vec4(p[0], p[1], p[2], 1.0)
-    if needs_clip(c, vp):
-        sv.xy[i] = wp.vec2i(NO_XY, NO_XY)
-    else:
-        sv.xy[i] = to_fixed(c, vp)
-        sv.z[i] = c[2] / c[3]
-        sv.inv_w[i] = 1.0 / c[3]
-    m = mesh.mat[i]
-    if gouraud == 1:
-        sv.i_front[i] = shade_material(mats, m, lit, p, mesh.nrm[i], mesh.col[i])
-    elif gouraud == 2:
-        fr, bk = shade_sides(p, mesh.nrm[i], mesh.col[i], mats.ka[m], mats.kd[m], mats.ks[m],
-                             mats.p[m], lit)
-        sv.i_front[i] = fr
-        sv.i_back[i] = bk
+def raster_vertices(mesh: MeshArrays, vp: Viewport, mvp: wp.mat44, first: int, count: int,
+                    sv: ScreenVerts):
+    """Fixed-point screen position, NDC depth and 1/w of the vertices of block tid of
+    [first, first + count) (NO_XY for one behind the near plane or beyond the guard band)."""
+    start = first + wp.tid() * BLOCK
+    for i in range(start, wp.min(start + BLOCK, first + count)):
+        p = mesh.pos[i]
+        c = mvp @ wp.vec4(p[0], p[1], p[2], 1.0)
+        if needs_clip(c, vp):
+            sv.xy[i] = wp.vec2i(NO_XY, NO_XY)
+        else:
+            sv.xy[i] = to_fixed(c, vp)
+            sv.z[i] = c[2] / c[3]
+            sv.inv_w[i] = 1.0 / c[3]
+
+
+@wp.kernel
+def raster_gouraud(mesh: MeshArrays, mats: Materials, lit: Lighting, first: int, count: int,
+                   stamp: int, sides: int, sv: ScreenVerts):
+    """Gouraud's first step: the intensity at each vertex of block tid by eq. (1)–(5) with its
+    vertex normal (sides = 2: also with the normal negated, for faces seen from behind).
+    Only vertices of triangles that are drawn this frame are lit."""
+    start = first + wp.tid() * BLOCK
+    for i in range(start, wp.min(start + BLOCK, first + count)):
+        if sv.used[i] != stamp:
+            continue
+        m = mesh.mat[i]
+        if sides == 1:
+            sv.i_front[i] = shade_material(mats, m, lit, mesh.pos[i], mesh.nrm[i], mesh.col[i])
+        else:
+            fr, bk = shade_sides(mesh.pos[i], mesh.nrm[i], mesh.col[i], mats.ka[m], mats.kd[m],
+                                 mats.ks[m], mats.p[m], lit)
+            sv.i_front[i] = fr
+            sv.i_back[i] = bk
 
 
 @wp.kernel
@@ -397,58 +428,65 @@ def raster_project(vp: Viewport, first: int, clip: wp.array(dtype=wp.vec4), sv: 
 
 @wp.kernel
 def raster_bin_count(mesh: MeshArrays, sv: ScreenVerts, vp: Viewport, mvp: wp.mat44,
-                     first: int, chunk: int, cull: int, pieces: int, bins: Bins):
-    """Triangle first + tid: reject it, list it for the host clipper, or list it for drawing
-    and count the tiles its pixel box touches (row ``chunk`` of the counts)."""
-    t = first + wp.tid()
-    f = mesh.faces[t]
-    a = sv.xy[f[0]]
-    b = sv.xy[f[1]]
-    c = sv.xy[f[2]]
+                     first: int, count: int, chunk: int, cull: int, pieces: int, stamp: int,
+                     bins: Bins):
+    """Each triangle of block tid of [first, first + count): reject it, list it for the host
+    clipper, or list it for drawing, stamp its vertices as used, and count the tiles its pixel
+    box touches (row ``chunk`` of the counts; the chunk's lists start at ``first``)."""
     n_tiles = vp.tiles_x * vp.tiles_y
-    if a[0] == NO_XY or b[0] == NO_XY or c[0] == NO_XY:
-        if pieces == 0 and not outside_frustum(mesh.pos, f, mvp):
-            k = wp.atomic_add(bins.counts, chunk, n_tiles + 1, 1)
-            bins.clip[first + k] = t
-        return
-    area = edge_fn(a, b, wp.int64(c[0]), wp.int64(c[1]))
-    if area == wp.int64(0) or (cull == 1 and area > wp.int64(0)):   # > 0: back-facing
-        return
-    box = pixel_box(a, b, c, vp)
-    if box[0] > box[2] or box[1] > box[3]:
-        return
-    k = wp.atomic_add(bins.counts, chunk, n_tiles, 1)
-    bins.tri[first + k] = t
-    bins.box[first + k] = box
-    r = tile_range(box, vp)
-    if r[0] == r[2] and r[1] == r[3]:                 # most triangles: one tile
-        wp.atomic_add(bins.counts, chunk, r[1] * vp.tiles_x + r[0], 1)
-        return
-    for ty in range(r[1], r[3] + 1):
-        for tx in range(r[0], r[2] + 1):
-            wp.atomic_add(bins.counts, chunk, ty * vp.tiles_x + tx, 1)
+    start = first + wp.tid() * BLOCK
+    for t in range(start, wp.min(start + BLOCK, first + count)):
+        f = mesh.faces[t]
+        a = sv.xy[f[0]]
+        b = sv.xy[f[1]]
+        c = sv.xy[f[2]]
+        if a[0] == NO_XY or b[0] == NO_XY or c[0] == NO_XY:
+            if pieces == 0 and not outside_frustum(mesh.pos, f, mvp):
+                bins.clip[first + wp.atomic_add(bins.counts, chunk, n_tiles + 1, 1)] = t
+            continue
+        box = pixel_box(a, b, c, vp)
+        if box[0] > box[2] or box[1] > box[3]:          # no pixel centre in its box
+            continue
+        area = edge_fn(a, b, wp.int64(c[0]), wp.int64(c[1]))
+        if area == wp.int64(0) or (cull == 1 and area > wp.int64(0)):   # > 0: back-facing
+            continue
+        if box[0] == box[2] and box[1] == box[3]:       # one candidate pixel: test it now
+            if area < wp.int64(0):
+                if not covers_pixel(a, c, b, box[0], box[1]):
+                    continue
+            elif not covers_pixel(a, b, c, box[0], box[1]):
+                continue
+        k = first + wp.atomic_add(bins.counts, chunk, n_tiles, 1)
+        bins.tri[k] = t
+        bins.box[k] = box
+        sv.used[f[0]] = stamp       # the same value from any thread: order does not matter
+        sv.used[f[1]] = stamp
+        sv.used[f[2]] = stamp
+        r = tile_range(box, vp)
+        for ty in range(r[1], r[3] + 1):
+            for tx in range(r[0], r[2] + 1):
+                wp.atomic_add(bins.counts, chunk, ty * vp.tiles_x + tx, 1)
 
 
 @wp.kernel
-def raster_bin_write(bins: Bins, vp: Viewport, first: int, chunk: int,
+def raster_bin_write(bins: Bins, vp: Viewport, first: int, count: int, chunk: int,
                      cursor: wp.array2d(dtype=wp.int32), lists: wp.array(dtype=wp.int32)):
-    """Append entry first + tid of the draw list to the list of every tile its box touches."""
-    e = first + wp.tid()
-    r = tile_range(bins.box[e], vp)
-    if r[0] == r[2] and r[1] == r[3]:
-        lists[wp.atomic_add(cursor, chunk, r[1] * vp.tiles_x + r[0], 1)] = e
-        return
-    for ty in range(r[1], r[3] + 1):
-        for tx in range(r[0], r[2] + 1):
-            lists[wp.atomic_add(cursor, chunk, ty * vp.tiles_x + tx, 1)] = e
+    """Append each draw-list entry of block tid of [first, first + count) to the list of every
+    tile its box touches."""
+    start = first + wp.tid() * BLOCK
+    for e in range(start, wp.min(start + BLOCK, first + count)):
+        r = tile_range(bins.box[e], vp)
+        for ty in range(r[1], r[3] + 1):
+            for tx in range(r[0], r[2] + 1):
+                lists[wp.atomic_add(cursor, chunk, ty * vp.tiles_x + tx, 1)] = e
 
 
 @wp.kernel
-def raster_tiles(mesh: MeshArrays, sv: ScreenVerts, vp: Viewport, first: int, bins: Bins, tile_start: wp.array(dtype=wp.int32),
-                 lists: wp.array(dtype=wp.int32), zbuf: wp.array2d(dtype=float),
-                 tri_id: wp.array2d(dtype=wp.int32)):
-    """Tile tile_order[first + tid]: z-buffer its triangles (nearest wins, ties to the lower index).
-    The tile's pixels are written by this thread only."""
+def raster_tiles(mesh: MeshArrays, sv: ScreenVerts, vp: Viewport, first: int, bins: Bins,
+                 tile_start: wp.array(dtype=wp.int32), lists: wp.array(dtype=wp.int32),
+                 zbuf: wp.array2d(dtype=float), tri_id: wp.array2d(dtype=wp.int32)):
+    """Tile tile_order[first + tid]: z-buffer its triangles (nearest wins, ties to the lower
+    index). The tile's pixels are written by this thread only."""
     tile = vp.tile_order[first + wp.tid()]
     r = tile_rect(tile, vp)
     x0 = r[0]
@@ -505,7 +543,8 @@ def raster_shade(mesh: MeshArrays, mats: Materials, lit: Lighting, sv: ScreenVer
                  vp: Viewport, first: int, mode: int, persp: int, background: wp.vec3,
                  tri_id: wp.array2d(dtype=wp.int32), rgb: wp.array2d(dtype=wp.vec3),
                  normal: wp.array2d(dtype=wp.vec3), face: wp.array2d(dtype=wp.int32)):
-    """Tile tile_order[first + tid]: shade each pixel from its visible triangle (flat, Gouraud, Phong)."""
+    """Tile tile_order[first + tid]: shade each pixel from its visible triangle (flat,
+    Gouraud or Phong)."""
     r = tile_rect(vp.tile_order[first + wp.tid()], vp)
     for y in range(r[1], r[3] + 1):
         for x in range(r[0], r[2] + 1):

@@ -106,8 +106,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{a.frames or ('5/3' if a.quick else '15/7')} frames")
     rows = []
     t0 = time.perf_counter()
-    from spectral.render_raster import Rasterizer  # noqa: F401  (import and compile first)
-    from spectral import render_raster, meshes
+    from spectral import meshes, render_raster
 
     render_raster.raster(meshes.icosphere(1), size=(16, 16), threads=1)
     print(f"compile/load of the kernels: {time.perf_counter() - t0:.1f} s (not counted)")

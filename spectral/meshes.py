@@ -152,11 +152,8 @@ def check_mesh(vertices, faces, vertex_colors=None, uvs=None, *, name: str = "",
         raise UserError(f"face index out of range 0..{len(v) - 1}", **where)
     f = f.astype(np.int32)
     if merge:
-        v, inverse = np.unique(v, axis=0, return_inverse=True)
-        inverse = inverse.reshape(-1)
-        f = inverse[f].astype(np.int32)
-        first = np.full(len(v), -1)
-        first[inverse[::-1]] = np.arange(len(inverse))[::-1]
+        v, first, inverse = np.unique(v, axis=0, return_index=True, return_inverse=True)
+        f = inverse.reshape(-1)[f].astype(np.int32)
         vertex_colors = None if vertex_colors is None else np.asarray(vertex_colors)[first]
         uvs = None if uvs is None else np.asarray(uvs)[first]
     area2 = np.linalg.norm(_cross_faces(v, f), axis=1)

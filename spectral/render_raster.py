@@ -18,7 +18,10 @@ Colour conventions
   material colour is display-encoded sRGB and is decoded to linear; a spectral reflectance is
   taken under D65; a light's spectrum has unit luminance, times its ``intensity``; all become
   linear sRGB through :mod:`spectral.colour`. Only point lights light a raster; the scene's
-  ``render.attenuation`` (none, inverse square or eq. (5)) and ``render.ambient`` apply.
+  ``render.attenuation`` (none, inverse square or eq. (5)), ``render.ambient`` and
+  ``render.exposure_stops`` apply. Spheres, boxes and planes are tessellated; textures are
+  not drawn (a checker becomes the mean of its colours); prisms and lenses are skipped with
+  a warning.
 - The reflection model is eq. (1)–(5) per RGB channel (:mod:`kernels.shading`): Ka and Kd carry
   the surface colour, Ks is the same for every channel.
 - Images are linear RGB floats; :func:`save_png` clamps to [0, 1] and sRGB-encodes.
@@ -339,7 +342,10 @@ def setup_from_scene(loaded, weighting: str = "equal") -> RasterSetup:
                       "other light(s) ignored", RasterWarning, stacklevel=2)
     r = model.render
     ambient = r.ambient * _linear_rgb(r.ambient_spectrum, "light") if r.ambient > 0 else np.zeros(3)
-    return RasterSetup(geom, model.camera, lights, tuple(float(x) for x in ambient),
+    # the scene's exposure scales every light (the model is linear in them), as in the tracer
+    gain = 2.0 ** r.exposure_stops
+    lights = [RasterLight(li.position, tuple(gain * c for c in li.rgb)) for li in lights]
+    return RasterSetup(geom, model.camera, lights, tuple(float(x) * gain for x in ambient),
                        r.attenuation, r.eq5_k, (r.width, r.height))
 
 
@@ -512,8 +518,8 @@ class Rasterizer:
         v3, i32 = ((3,), np.float32, wp.vec3), ((), np.int32, wp.int32)
         self.vert = _Grow(wp, {"pos": v3, "nrm": v3, "col": v3, "mat": i32,
                                "xy": ((2,), np.int32, wp.vec2i), "z": ((), np.float32, float),
-                               "inv_w": ((), np.float32, float), "i_front": v3, "i_back": v3},
-                          self.n_verts)
+                               "inv_w": ((), np.float32, float), "i_front": v3, "i_back": v3,
+                               "used": i32}, self.n_verts)
         self.tri = _Grow(wp, {"faces": ((3,), np.int32, wp.vec3i), "tri": i32, "clip": i32,
                               "box": ((4,), np.int32, wp.vec4i)}, self.n_faces)
         self.src = _Grow(wp, {"face_src": i32}, 1)
@@ -530,7 +536,7 @@ class Rasterizer:
         for name in ("ka", "kd", "ks", "p"):
             setattr(self.mats, name, wp.array(np.array([getattr(m, name) for m in g.materials],
                                                        np.float32), dtype=float, device="cpu"))
-        self._frame, self._orders = {}, {}
+        self._frame, self._orders, self._stamp = {}, {}, 0
         wp.load_module(K, device="cpu")
 
     # ------------------------------------------------------------------ helpers
@@ -559,6 +565,10 @@ class Rasterizer:
             return
         for fut in [self._pool.submit(self._launch_all, job) for job in jobs]:
             fut.result()
+
+    def _blocks(self, n: int) -> int:
+        """Threads for n items at kernels.raster.BLOCK items a thread."""
+        return -(-int(n) // int(self.K.BLOCK))
 
     @staticmethod
     def _split(n: int, parts: int) -> list[tuple[int, int]]:
@@ -609,7 +619,7 @@ class Rasterizer:
     def _structs(self, n_faces: int):
         K = self.K
         sv, mesh, bins = K.ScreenVerts(), K.MeshArrays(), K.Bins()
-        for name in ("xy", "z", "inv_w", "i_front", "i_back"):
+        for name in ("xy", "z", "inv_w", "i_front", "i_back", "used"):
             setattr(sv, name, self.vert.wa[name])
         for name in ("pos", "nrm", "col", "mat"):
             setattr(mesh, name, self.vert.wa[name])
@@ -665,12 +675,14 @@ class Rasterizer:
         mode = SHADINGS[shading]
         cull = int(bool(cull_backfaces))
         gouraud = 0 if mode != SHADINGS["gouraud"] else (1 if cull else 2)
+        self._stamp = self._stamp % (2 ** 31 - 2) + 1
+        stamp = self._stamp
         timings = {}
 
         # 1. vertices
         sv, mesh, bins = self._structs(self.n_faces)
         m44 = wp.mat44(*mvp.astype(np.float32).ravel())
-        self._run([[(K.raster_vertices, n, [mesh, self.mats, lit, vp, m44, a, gouraud, sv])]
+        self._run([[(K.raster_vertices, self._blocks(n), [mesh, vp, m44, a, n, sv])]
                    for a, n in self._split(self.n_verts, self.threads)])
         t1 = time.perf_counter()
         timings["vertices"] = t1 - t_start
@@ -679,18 +691,24 @@ class Rasterizer:
         chunks = self._split(self.n_faces, self.threads)
         counts = np.zeros((len(chunks) + 1, n_tiles + 2), np.int32)
         bins.counts = wp.array(counts, dtype=wp.int32, device="cpu", copy=False)
-        self._run([[(K.raster_bin_count, n, [mesh, sv, vp, m44, a, c, cull, 0, bins])]
+        self._run([[(K.raster_bin_count, self._blocks(n),
+                      [mesh, sv, vp, m44, a, n, c, cull, 0, stamp, bins])]
                    for c, (a, n) in enumerate(chunks)])
-        n_pieces = 0
+        n_pieces = n_new = 0
         if counts[:, n_tiles + 1].any():
             ids = np.sort(np.concatenate([self.tri.np["clip"][a:a + counts[c, n_tiles + 1]]
                                           for c, (a, _) in enumerate(chunks)]))
-            n_pieces = self._clip(ids, mvp, vp, gouraud)
+            n_pieces, n_new = self._clip(ids, mvp, vp)
             sv, mesh, bins = self._structs(self.n_faces)
             bins.counts = wp.array(counts, dtype=wp.int32, device="cpu", copy=False)
-            self._run([[(K.raster_bin_count, n_pieces, [mesh, sv, vp, m44, self.n_faces,
-                                                         len(chunks), cull, 1, bins])]])
+            self._run([[(K.raster_bin_count, self._blocks(n_pieces),
+                          [mesh, sv, vp, m44, self.n_faces, n_pieces, len(chunks), cull, 1,
+                           stamp, bins])]])
         chunks = chunks + [(self.n_faces, n_pieces)]
+        if gouraud:     # light the vertices of the drawn triangles (and those clipping made)
+            self._run([[(K.raster_gouraud, self._blocks(n),
+                          [mesh, self.mats, lit, a, n, stamp, gouraud, sv])]
+                       for a, n in self._split(self.n_verts + n_new, self.threads)])
         t2 = time.perf_counter()
         timings["bin_count"] = t2 - t1
 
@@ -704,8 +722,9 @@ class Rasterizer:
         cursor = (start[:-1][None, :] + np.cumsum(per_tile, 0) - per_tile).astype(np.int32)
         wcursor = wp.array(cursor, dtype=wp.int32, device="cpu", copy=False)
         lists = wp.empty(max(total, 1), dtype=wp.int32, device="cpu")
-        self._run([[(K.raster_bin_write, int(counts[c, n_tiles]),
-                     [bins, vp, a, c, wcursor, lists])] for c, (a, _) in enumerate(chunks)])
+        self._run([[(K.raster_bin_write, self._blocks(int(counts[c, n_tiles])),
+                     [bins, vp, a, int(counts[c, n_tiles]), c, wcursor, lists])]
+                   for c, (a, _) in enumerate(chunks)])
         tile_start = wp.array(start.astype(np.int32), dtype=wp.int32, device="cpu")
         t3 = time.perf_counter()
         timings["bin_write"] = t3 - t2
@@ -757,14 +776,15 @@ class Rasterizer:
         lit.atten_k = float(atten_k)
         return lit
 
-    def _clip(self, ids: np.ndarray, mvp: np.ndarray, vp, gouraud: int) -> int:
+    def _clip(self, ids: np.ndarray, mvp: np.ndarray, vp) -> tuple[int, int]:
         """Clip triangles ``ids`` against the near plane and the guard band in clip space;
-        append their pieces (as triangles n_faces + k) and the vertices clipping made."""
+        append their pieces (as triangles n_faces + k) and the vertices clipping made (with
+        position, normal and colour interpolated). Returns (pieces, new vertices)."""
         K, wp = self.K, self.wp
         N, Mf = self.n_verts, self.n_faces
         V = self.vert.np
         f = self.tri.np["faces"][ids]
-        names = ["pos", "nrm", "col"] + (["i_front", "i_back"] if gouraud else [])
+        names = ["pos", "nrm", "col"]
         pos = V["pos"][f].astype(np.float64)
         # written out, not a matmul (whose blocking may round rows differently): a vertex
         # shared by two clipped triangles must get the same clip coordinates in both
@@ -805,7 +825,7 @@ class Rasterizer:
             sv = self._structs(Mf)[0]
             clip32 = wp.array(rows[:, :4].astype(np.float32), dtype=wp.vec4, device="cpu")
             wp.launch(K.raster_project, dim=n_new, inputs=[vp, N, clip32, sv], device="cpu")
-        return len(tris)
+        return len(tris), n_new
 
 
 # --------------------------------------------------------------------------- front door

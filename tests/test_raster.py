@@ -396,6 +396,24 @@ def test_scene_with_mesh_material_and_coloured_light(R, tmp_path):
     assert lit[:, 0].max() > 0.5 and lit[:, 1].max() < 0.35 * lit[:, 0].max()
 
 
+def test_vertex_colours_are_the_surface_colour(R):
+    """Ka and Kd take the per-vertex colour C: a red-and-green mesh lit white (Ks = 0)
+    renders with no blue, red where the vertices are red, green where they are green."""
+    import spectral
+
+    w = h = 48
+    v = np.array([[4.5, 4.5, 0.0], [43.5, 4.5, 0.0], [43.5, 43.5, 0.0], [4.5, 43.5, 0.0]])
+    cols = np.array([[1.0, 0, 0], [1.0, 0, 0], [0, 1.0, 0], [0, 1.0, 0]])
+    mesh = M.MeshData(v, np.array([[0, 1, 2], [0, 2, 3]], np.int32), vertex_colors=cols)
+    res = spectral.raster(mesh, shading="gouraud", size=(w, h), camera=pixel_camera(w, h),
+                          lights=[R.RasterLight((24.0, 24.0, 200.0))], threads=1,
+                          material=R.RasterMaterial(ka=0.1, kd=0.8, ks=0.0))
+    img = res.image
+    assert np.all(img[..., 2] == 0.0)
+    bottom, top = img[42, 24], img[5, 24]                 # rows near y = 5 and y = 43
+    assert bottom[0] > 0.5 and bottom[1] < 0.1 and top[1] > 0.5 and top[0] < 0.1
+
+
 def test_errors_are_user_errors(R, tmp_path):
     with pytest.raises(UserError, match="/no/such.obj"):
         R.raster("/no/such.obj")
