@@ -49,9 +49,9 @@ import json
 import os
 import sys
 import threading
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator, Sequence
+from typing import Iterator
 
 import numpy as np
 
@@ -157,7 +157,7 @@ def float64_source(source: str, kernel: bool = True) -> str:
 
     Examples
     --------
-    >>> print(float64_source("def f(x: float) -> wp.vec3:\\n    return wp.vec3(x * 2.0)"))
+    >>> print(float64_source("def f(x: float) -> wp.vec3:\\n    return wp.vec3(x * 2.0)"), end="")
     def f(x: wp.float64) -> wp.vec3d:
         return wp.vec3d(x * wp.float64(2.0))
     """
@@ -416,11 +416,28 @@ class PathTracer:
         self._labels = self._material_labels()
 
     def _material_labels(self) -> dict[int, str]:
+        """Packed material index → the material's name (``objects[i]`` for inline ones)."""
+        objs = self.loaded.model.objects
+
+        def name(i: int) -> str:
+            return objs[i].material if isinstance(objs[i].material, str) else f"objects[{i}]"
+
         labels: dict[int, str] = {}
         for i, mat in self._object_material.items():
-            obj = self.loaded.model.objects[i]
-            labels.setdefault(mat, obj.material if isinstance(obj.material, str)
-                              else f"objects[{i}]")
+            labels.setdefault(mat, name(i))
+        # meshes: their faces follow in object order, one material a mesh (pack_scene)
+        if self.packed.scene.has_mesh:
+            fm = self.packed.scene.face_mat.numpy()
+            runs = fm[np.r_[True, fm[1:] != fm[:-1]]]
+            meshes = [i for i, o in enumerate(objs) if isinstance(o, MeshObject)]
+            k = 0
+            for j, i in enumerate(meshes):
+                if k < len(runs):
+                    labels.setdefault(int(runs[k]), name(i))
+                nxt = meshes[j + 1] if j + 1 < len(meshes) else None
+                if nxt is None or not (isinstance(objs[i].material, str)
+                                       and objs[nxt].material == objs[i].material):
+                    k += 1
         return labels
 
     def start_media(self, origin) -> tuple[tuple[int, int, int, int], int]:
@@ -455,7 +472,7 @@ class PathTracer:
                             f"{float(lam[(lam < 360.0) | (lam > 830.0)][0]):g}")
         if int(max_events) < 1:
             raise UserError(f"max_events must be at least 1, got {max_events}")
-        label, choices, default, tree = _branch_codes(branch)
+        _, choices, default, tree = _branch_codes(branch)
         media = [self.start_media(p) for p in o]
         dev = self.device
         f = self._float

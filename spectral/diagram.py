@@ -45,7 +45,7 @@ def wavelength_rgb(wavelength_nm: float) -> tuple[float, float, float]:
     Examples
     --------
     >>> r, g, b = wavelength_rgb(650.0)
-    >>> r > 0.9 and g < 0.5 and b < 0.3
+    >>> r > 0.99 and g < 0.1 < b < 0.5  # red, desaturated towards the grey of its luminance
     True
     """
     from spectral.colour import cmf_table, encode_srgb, gamut_map, xyz_to_linear_srgb

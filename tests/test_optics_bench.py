@@ -237,7 +237,7 @@ def test_wavelength_colours_and_bench_scenes():
 def test_singlet_and_prism_against_optiland(precision, atol_m, atol_deg):
     """optiland's sequential real-ray trace (an optical-design package, not this project) of
     the same singlet and prism: back focal distances of real rays and prism deviations."""
-    optiland = pytest.importorskip("optiland")
+    pytest.importorskip("optiland")
     import optiland.backend as be
     from optiland import optic
     from spectral.dispersion import FRAUNHOFER_NM
