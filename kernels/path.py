@@ -2,9 +2,10 @@
 
 At every surface the ray meets, the kernel takes the renderer's decisions with the
 renderer's own funcs, as :func:`kernels.whitted.trace_whitted` does: the closest hit from
-:func:`~kernels.scene_query.intersect_scene`; the normal turned to the incident side; the
-media on both sides from the medium stack (a closed solid pushes its medium on entry and
-removes it on exit, an open surface changes no medium); n(λ) from
+:func:`~kernels.scene_query.intersect_scene`; the normal turned to the incident side
+(:func:`~kernels.scene_query.incident_normals`); the media on both sides from the medium
+stack (:func:`~kernels.scene_query.media_beyond`: a closed solid pushes its medium on entry
+and removes it on exit, an open surface changes no medium); n(λ) from
 :func:`~kernels.scene_query.material_ior4`; the refracted direction from
 :func:`~kernels.optics.refract_dir`, Snell's law eq. (10) of [SHADING],
 ``n_i sin α_i = n_t sin α_t``; the exact unpolarised Fresnel reflectance R from
@@ -34,8 +35,8 @@ doi:10.1145/358876.358882.
 import warp as wp
 
 from kernels.optics import fresnel_conductor, fresnel_dielectric, reflect_dir, refract_dir
-from kernels.scene_query import (Hit, absorption4, intersect_scene, material_ior4, medium_push,
-                                 medium_remove, medium_top, offset_point)
+from kernels.scene_query import (Hit, absorption4, incident_normals, intersect_scene,
+                                 material_ior4, media_beyond, medium_top, offset_point)
 from kernels.spectra import spectrum_at
 from kernels.structs import MaterialK, SceneK
 
@@ -116,35 +117,6 @@ def path_event(kind: int, ray: PathRay, material: int, p: wp.vec3, d_out: wp.vec
 
 
 @wp.func
-def incident_normals(hit: Hit, d: wp.vec3):
-    """(ng, ns, front): geometric and shading normals turned to the incident side, as the
-    renderer turns them; a shading normal facing away from the ray falls back to ng."""
-    front = wp.dot(d, hit.ng) < 0.0
-    ng = hit.ng
-    ns = hit.ns
-    if not front:
-        ng = -ng
-        ns = -ns
-    if wp.dot(ns, d) >= 0.0:
-        ns = ng
-    return ng, ns, front
-
-
-@wp.func
-def media_beyond(sc: SceneK, hit: Hit, front: bool, media: wp.vec4i, count: int,
-                 lam: wp.vec4):
-    """(n_t, media, count) past the surface: entering a closed solid pushes its medium,
-    leaving it removes it; an open surface changes nothing."""
-    if hit.closed == 0:
-        return material_ior4(sc, medium_top(media, count), lam)[0], media, count
-    if front:
-        m2, c2 = medium_push(media, count, hit.material)
-        return material_ior4(sc, hit.material, lam)[0], m2, c2
-    m3, c3 = medium_remove(media, count, hit.material)
-    return material_ior4(sc, medium_top(m3, c3), lam)[0], m3, c3
-
-
-@wp.func
 def mirror_weight(sc: SceneK, m: MaterialK, cos_i: float, n_out: float, lam: float) -> float:
     """Kr times the mirror's reflectance at λ, times the conductor Fresnel term if it has
     n, k (the renderer's reflected branch of a mirror)."""
@@ -209,10 +181,11 @@ def scatter(sc: SceneK, hit: Hit, ray: PathRay, lam: wp.vec4, event: int) -> Sca
             out.refl.w = w * w_mirror
         return out
     n_t, media_t, count_t = media_beyond(sc, hit, front, ray.media, ray.count, lam)
-    out.n_t = n_t
+    out.n_t = n_t[0]
+    eta = out.n_t / out.n_i
     if sc.fresnel_split != 0 and m.fresnel != 0:
-        out.fresnel = fresnel_dielectric(cos_i, n_t / out.n_i)
-    ok, t_dir = refract_dir(ray.d, ns, n_t / out.n_i)
+        out.fresnel = fresnel_dielectric(cos_i, eta)
+    ok, t_dir = refract_dir(ray.d, ns, eta)
     if not ok:  # TIR: the reflected ray carries the whole weight (Kt, as the renderer)
         out.kind = EVENT_TIR
         out.fresnel = 1.0

@@ -238,6 +238,36 @@ def medium_remove(media: wp.vec4i, count: int, mat: int):
 
 
 @wp.func
+def incident_normals(hit: Hit, d: wp.vec3):
+    """(ng, ns, front): geometric and shading normals turned to the incident side, as the
+    renderer turns them; a shading normal facing away from the ray falls back to ng."""
+    front = wp.dot(d, hit.ng) < 0.0
+    ng = hit.ng
+    ns = hit.ns
+    if not front:
+        ng = -ng
+        ns = -ns
+    if wp.dot(ns, d) >= 0.0:
+        ns = ng
+    return ng, ns, front
+
+
+@wp.func
+def media_beyond(sc: SceneK, hit: Hit, front: bool, media: wp.vec4i, count: int,
+                 lam: wp.vec4):
+    """(n_t(λ), media, count) past the surface: entering a closed solid pushes its medium,
+    leaving it removes it; an open surface changes nothing (the media block of
+    kernels.whitted.trace_whitted, as one func)."""
+    if hit.closed == 0:
+        return material_ior4(sc, medium_top(media, count), lam), media, count
+    if front:
+        m2, c2 = medium_push(media, count, hit.material)
+        return material_ior4(sc, hit.material, lam), m2, c2
+    m3, c3 = medium_remove(media, count, hit.material)
+    return material_ior4(sc, medium_top(m3, c3), lam), m3, c3
+
+
+@wp.func
 def absorption4(sc: SceneK, mat: int, lam: wp.vec4, dist: float) -> wp.vec4:
     """Beer–Lambert transmittance exp(−σ(λ)·d) through a medium."""
     if mat < 0:
