@@ -21,16 +21,15 @@ a CPU launch runs its threads in order, so the result is reproducible.
 
 import warp as wp
 
-from kernels.optics import fresnel_conductor, reflect_dir, refract_dir
+from kernels.optics import fresnel4, fresnel_conductor, is_dispersive, reflect_dir, refract_dir
 from kernels.rng import rand01
-from kernels.scene_query import (absorption4, intersect_scene, material_ior4, max4,
-                                 medium_push, medium_remove, medium_top, offset_point,
+from kernels.scene_query import (absorption4, incident_normals, intersect_scene,
+                                 material_ior4, max4, media_beyond, medium_top, offset_point,
                                  shadow_transmittance, surface_colour)
 from kernels.shading import phong_cos_p, retro_cos_p
 from kernels.spectra import LAMBDA_MIN, N_HERO, N_LAMBDA, cmf_at, spectrum4
 from kernels.structs import (LIGHT_BEAM, LIGHT_POINT, LIGHT_RECT, LIGHT_SPHERE, LIGHT_SPOT,
                              CameraK, LightK, MaterialK, SceneK)
-from kernels.whitted import fresnel4, is_dispersive
 
 MODE_LIGHT_ONLY = wp.constant(0)   # every light → ... → diffuse → eye path
 MODE_WITH_WHITTED = wp.constant(1)  # only paths with ≥ 1 event before the diffuse hit
@@ -240,14 +239,7 @@ def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o
         cur = medium_top(media, mc)
         w = wp.cw_mul(w, absorption4(sc, cur, lam, hit.t))
         m = sc.materials[hit.material]
-        front = wp.dot(d, hit.ng) < 0.0
-        ng = hit.ng
-        ns = hit.ns
-        if not front:
-            ng = -ng
-            ns = -ns
-        if wp.dot(ns, d) >= 0.0:
-            ns = ng
+        ng, ns, front = incident_normals(hit, d)
         if (m.kd > 0.0 or m.ks > 0.0 or m.retro > 0.0) and (mode == MODE_LIGHT_ONLY or depth > 0):
             rays += deposit(sc, cam, film, m, hit.p, ng, ns, -d, hit.uv, lam, w)
         # One specular event (or absorption), chosen by the mean probability over λ.
@@ -265,13 +257,8 @@ def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o
         n_t = n_i
         media_t = media
         mc_t = mc
-        if hit.closed != 0 and m.kt > 0.0:
-            if front:
-                n_t = material_ior4(sc, hit.material, lam)
-                media_t, mc_t = medium_push(media, mc, hit.material)
-            else:
-                media_t, mc_t = medium_remove(media, mc, hit.material)
-                n_t = material_ior4(sc, medium_top(media_t, mc_t), lam)
+        if m.kt > 0.0:
+            n_t, media_t, mc_t = media_beyond(sc, hit, front, media, mc, lam)
         eta = wp.cw_div(n_t, n_i)
         R = wp.vec4(0.0)
         if sc.fresnel_split != 0 and m.fresnel != 0:

@@ -76,3 +76,18 @@ def ior_at(kind: int, a: wp.vec3, b: wp.vec3, lam_nm: float) -> float:
         return a[0] + a[1] / l2 + a[2] / (l2 * l2)
     n2 = 1.0 + a[0] * l2 / (l2 - b[0]) + a[1] * l2 / (l2 - b[1]) + a[2] * l2 / (l2 - b[2])
     return wp.sqrt(wp.max(n2, 1.0))
+
+
+@wp.func
+def fresnel4(cos_i: float, eta: wp.vec4) -> wp.vec4:
+    """Fresnel reflectance at the four wavelengths of a sample."""
+    return wp.vec4(fresnel_dielectric(cos_i, eta[0]), fresnel_dielectric(cos_i, eta[1]),
+                   fresnel_dielectric(cos_i, eta[2]), fresnel_dielectric(cos_i, eta[3]))
+
+
+@wp.func
+def is_dispersive(eta: wp.vec4) -> int:
+    """1 if the interface bends the four wavelengths differently."""
+    if eta[1] != eta[0] or eta[2] != eta[0] or eta[3] != eta[0]:
+        return 1
+    return 0

@@ -18,10 +18,10 @@ import warp as wp
 
 from kernels.camera import camera_ray, filter_offset
 from kernels.lights import light_samples, sample_light
-from kernels.optics import fresnel_conductor, fresnel_dielectric, reflect_dir, refract_dir
+from kernels.optics import fresnel4, fresnel_conductor, is_dispersive, reflect_dir, refract_dir
 from kernels.rng import R2_A1, R2_A2, hash4, lattice1, rand01, stratified1
-from kernels.scene_query import (absorption4, image_rgb, intersect_scene, material_ior4,
-                                 max4, medium_push, medium_remove, medium_top, offset_point,
+from kernels.scene_query import (absorption4, image_rgb, incident_normals, intersect_scene,
+                                 material_ior4, max4, media_beyond, medium_top, offset_point,
                                  rgb_spectrum, shadow_transmittance, surface_colour)
 from kernels.shading import reflection_model, retro_cos_p
 from kernels.spectra import N_HERO, radiance_to_xyz, sample_wavelengths, spectrum4
@@ -106,19 +106,6 @@ def frost_lobe(t: wp.vec3, frost: float, u1: float, u2: float) -> wp.vec3:
 
 
 @wp.func
-def fresnel4(cos_i: float, eta: wp.vec4) -> wp.vec4:
-    return wp.vec4(fresnel_dielectric(cos_i, eta[0]), fresnel_dielectric(cos_i, eta[1]),
-                   fresnel_dielectric(cos_i, eta[2]), fresnel_dielectric(cos_i, eta[3]))
-
-
-@wp.func
-def is_dispersive(eta: wp.vec4) -> int:
-    if eta[1] != eta[0] or eta[2] != eta[0] or eta[3] != eta[0]:
-        return 1
-    return 0
-
-
-@wp.func
 def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int,
                   sample: int, so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3),
                   st: wp.array(dtype=wp.vec4), smed: wp.array(dtype=wp.vec4i),
@@ -158,14 +145,7 @@ def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int
         thr = wp.cw_mul(thr, absorption4(sc, cur, lam, hit.t))
         plen = slen[n] + hit.t
         m = sc.materials[hit.material]
-        front = wp.dot(d, hit.ng) < 0.0
-        ng = hit.ng
-        ns = hit.ns
-        if not front:
-            ng = -ng
-            ns = -ns
-        if wp.dot(ns, d) >= 0.0:
-            ns = ng
+        ng, ns, front = incident_normals(hit, d)
         v = -d
         if m.emit >= 0 and (hit.light < 0 or front):
             L += wp.cw_mul(thr, spectrum4(sc.spectra, m.emit, lam)) * m.emit_scale
@@ -194,16 +174,7 @@ def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int
             continue
         # Media on both sides; a thin (open) surface changes no medium and bends nothing.
         n_i = material_ior4(sc, cur, lam)
-        n_t = n_i
-        media_t = media
-        mc_t = mc
-        if hit.closed != 0:
-            if front:
-                n_t = material_ior4(sc, hit.material, lam)
-                media_t, mc_t = medium_push(media, mc, hit.material)
-            else:
-                media_t, mc_t = medium_remove(media, mc, hit.material)
-                n_t = material_ior4(sc, medium_top(media_t, mc_t), lam)
+        n_t, media_t, mc_t = media_beyond(sc, hit, front, media, mc, lam)
         eta = wp.cw_div(n_t, n_i)
         R = wp.vec4(0.0)
         fres = sc.fresnel_split != 0 and m.fresnel != 0

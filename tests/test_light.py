@@ -6,9 +6,11 @@ import math
 import numpy as np
 import pytest
 
+import scenes
 from scenes._forward import P1_GLASS, newton_prism, rainbow
 from spectral.dispersion import make_ior
 from spectral.render_light import render_combined
+from spectral.scene import load_scene
 
 
 def _refract_2d(theta_i, n1, n2):
@@ -206,3 +208,16 @@ def test_photon_render_is_reproducible_across_threads():
     a = render_combined(data, integrator="light", photons=100_000, threads=1).xyz
     b = render_combined(data, integrator="light", photons=100_000, threads=2).xyz
     assert np.array_equal(a, b)
+
+
+FORWARD_SCENES = [n for n in scenes.names()
+                  if load_scene(n).model.render.integrator != "whitted"]
+
+
+@pytest.mark.parametrize("name", FORWARD_SCENES)
+def test_forward_scenes_render_finite(name):
+    scene = load_scene(name)
+    res = render_combined(scene, integrator=scene.model.render.integrator, size=(32, 24),
+                          spp=1, photons=20_000)
+    assert np.all(np.isfinite(res.xyz)) and np.all(res.xyz >= -1e-6)
+    assert res.xyz[..., 1].max() > 0.0
