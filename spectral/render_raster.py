@@ -636,7 +636,11 @@ class Rasterizer:
                attenuation: str = "none", atten_k: float = 1.0, background=(0.0, 0.0, 0.0),
                near: float | None = None, far: float | None = None,
                copy: bool = True) -> RasterResult:
-        """Render one frame; see :func:`raster` for the parameters."""
+        """Render one frame; see :func:`raster` for the parameters.
+
+        ``copy=False`` returns views of the rasterizer's own buffers (no copy of the image),
+        valid until the next call.
+        """
         wp, K = self.wp, self.K
         if shading not in SHADINGS:
             raise UserError(f"unknown shading {shading!r} (known: {', '.join(SHADINGS)})")
@@ -719,7 +723,11 @@ class Rasterizer:
         total = int(start[-1])
         if total >= 2 ** 31:
             raise UserError("too many triangle-tile pairs for one frame; use a larger tile")
-        cursor = (start[:-1][None, :] + np.cumsum(per_tile, 0) - per_tile).astype(np.int32)
+        cursor = np.empty((len(per_tile), n_tiles), np.int32)   # where each chunk's run begins
+        run = start[:-1].copy()
+        for c, row in enumerate(per_tile):
+            cursor[c] = run
+            run += row
         wcursor = wp.array(cursor, dtype=wp.int32, device="cpu", copy=False)
         lists = wp.empty(max(total, 1), dtype=wp.int32, device="cpu")
         self._run([[(K.raster_bin_write, self._blocks(int(counts[c, n_tiles])),

@@ -157,15 +157,21 @@ def _ray_cast(mesh, frame):
     return o + d * best[:, None], face, bu, bv, d
 
 
-def test_phong_matches_numpy_reference(R):
-    """Phong raster vs. a numpy ray cast of the same mesh, same light, interpolated vertex
-    normals and eq. (4) per pixel: PSNR >= 40 dB."""
+@pytest.mark.parametrize("eq5", [False, True])
+def test_phong_matches_numpy_reference(R, eq5):
+    """Phong raster vs. a numpy ray cast of the same mesh, same lights, interpolated vertex
+    normals and eq. (4) per pixel (eq. (5) with its 1/(R + k), R from the eye, and two
+    coloured lights in the second case): PSNR >= 40 dB."""
     mesh = M.icosphere(3)
     size = 96
     cam = Camera(eye=(0.4, 0.9, 3.2), look_at=(0, 0, 0), fov_deg=40)
-    light = np.array([2.5, 3.0, 4.0])
+    lights = [(np.array([2.5, 3.0, 4.0]), np.array([1.0, 1.0, 1.0]))]
+    if eq5:
+        lights = [(np.array([2.5, 3.0, 4.0]), np.array([3.0, 2.2, 1.5])),
+                  (np.array([-3.0, 0.5, 2.0]), np.array([0.4, 0.9, 2.5]))]
     res = draw(R, mesh, camera=cam, size=(size, size), shading="phong",
-               perspective_correct=True, lights=[R.RasterLight(tuple(light))])
+               perspective_correct=True, distance_term=eq5, atten_k=0.5,
+               lights=[R.RasterLight(tuple(p), tuple(c)) for p, c in lights])
     frame = camera_frame(cam, size, size)
     hit, face, u, v, d = _ray_cast(mesh, frame)
     vn = M.vertex_normals(mesh.vertices, mesh.faces, "equal")
@@ -175,8 +181,12 @@ def test_phong_matches_numpy_reference(R):
         + v[ok, None] * vn[f[:, 2]]
     n /= np.linalg.norm(n, axis=1, keepdims=True)
     ref = np.zeros((size * size, 3))
-    ref[ok] = model_numpy(hit[ok], n, -d[ok], light, (1, 1, 1), MAT["ka"], MAT["kd"], MAT["ks"],
-                          MAT["p"], MAT["rgb"])
+    falloff = 1.0 / (np.linalg.norm(hit[ok] - frame.eye, axis=1, keepdims=True) + 0.5) \
+        if eq5 else 1.0
+    ambient = MAT["ka"] * np.asarray(MAT["rgb"])
+    ref[ok] = ambient + sum((model_numpy(hit[ok], n, -d[ok], p, c, MAT["ka"], MAT["kd"],
+                                         MAT["ks"], MAT["p"], MAT["rgb"]) - ambient) * falloff
+                            for p, c in lights)
     ref = np.clip(ref.reshape(size, size, 3), 0, 1)
     img = np.clip(res.image, 0, 1)
     mse = np.mean((img - ref) ** 2)
