@@ -72,12 +72,13 @@ def _parse(argv):
                    help="time each render this many times and keep the best (2): the "
                         "machine may be shared")
     p.add_argument("--tile", type=positive_int, default=None,
-                   help="tile side for the cluster (default spectral.distributed.DIST_TILE)")
+                   help="tile side for the cluster (default: spectral.distributed.auto_tile, "
+                        "about two tiles per worker)")
     return p.parse_args(argv)
 
 
 def main(argv: list[str] | None = None) -> int:
-    from spectral.distributed import (DIST_TILE, connect, make_job, render_distributed,
+    from spectral.distributed import (auto_tile, connect, make_job, render_distributed,
                                       require_distributed, warm)
     from spectral.checkpoint import plan_render
     from spectral.errors import UserError
@@ -92,7 +93,6 @@ def main(argv: list[str] | None = None) -> int:
                  else sorted({1, cores}))
     except ValueError:
         raise UserError(f"--workers {args.workers}: expected numbers like 1,2") from None
-    tile = args.tile or DIST_TILE
     loaded = load_scene(args.scene)
     w, h = args.size
 
@@ -109,13 +109,14 @@ def main(argv: list[str] | None = None) -> int:
     print(f"local threaded render ({cores} threads, best of {args.repeat}): {t_local:.2f} s, "
           f"{local.rays / t_local / 1e6:.2f} Mrays/s")
     print()
-    head = (f"{'workers':>7}  {'cluster start':>13}  {'kernel load':>11}  {'render':>8}  "
-            f"{'speed-up':>8}  {'with start-up':>13}  identical")
+    head = (f"{'workers':>7}  {'tiles x px':>11}  {'cluster start':>13}  {'kernel load':>11}  "
+            f"{'render':>8}  {'speed-up':>8}  {'with start-up':>13}  identical")
     print(head)
     print("-" * len(head))
-    plan = plan_render(loaded, size=args.size, spp=args.spp, tile=tile)
-    job = make_job(loaded, plan)
     for n in sizes:
+        tile = args.tile or auto_tile(w, h, n)
+        plan = plan_render(loaded, size=args.size, spp=args.spp, tile=tile)
+        job = make_job(loaded, plan)
         t = time.perf_counter()
         client, cluster = connect(workers=n, device=None)  # loaded here already
         try:
@@ -135,13 +136,13 @@ def main(argv: list[str] | None = None) -> int:
             cluster.close()
         same = bool(np.array_equal(res.xyz, local.xyz) and res.rays == local.rays)
         cold = t_start + t_load + t_render
-        print(f"{n:>7}  {t_start:>11.2f} s  {t_load:>9.2f} s  {t_render:>6.2f} s  "
-              f"{t_local / t_render:>7.2f}x  {t_local / cold:>12.2f}x  "
-              f"{'yes (bit for bit)' if same else 'NO'}")
+        print(f"{n:>7}  {len(plan.tiles):>5} x {tile:<3}  {t_start:>11.2f} s  "
+              f"{t_load:>9.2f} s  {t_render:>6.2f} s  {t_local / t_render:>7.2f}x  "
+              f"{t_local / cold:>12.2f}x  {'yes (bit for bit)' if same else 'NO'}")
     print(f"after: {_load()}")
     print()
-    print(f"{plan.units} work units ({len(plan.tiles)} tiles of {tile} px x "
-          f"{len(plan.passes)} passes); speed-up = local threaded time / cluster time on "
+    print(f"work units: tiles x {len(plan.passes)} passes, tiles of {args.tile or 'auto'} px "
+          "(auto: about two per worker); speed-up = local threaded time / cluster time on "
           f"this machine (best of {args.repeat} each); 'with start-up' adds cluster start "
           "and the first kernel load.")
     return 0

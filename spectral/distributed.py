@@ -27,6 +27,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import math
 import re
 import threading
 import time
@@ -41,7 +42,7 @@ import numpy as np
 from spectral.errors import UserError
 from spectral.scene import LoadedScene, load_scene
 
-DIST_TILE = 128      # pixels per tile side; 128² px × one pass ≈ tens of ms of work per task
+TILE_RANGE = (64, 512)  # tile sides the automatic choice stays within (pixels)
 _CACHE_SIZE = 2      # packed scenes kept per worker process (the current render and one more)
 
 
@@ -201,6 +202,20 @@ def _bar(total: int, enabled: bool, name: str):
     return tqdm(total=total, desc=f"render {name} (dask)", unit="unit", leave=False)
 
 
+def auto_tile(width: int, height: int, threads: int) -> int:
+    """A tile side giving about two tiles per worker thread, 64-512 px, a multiple of 16.
+
+    Each (tile, pass) unit is one task, and Dask spends scheduler and client time on every
+    task, on the same cores as the workers on a LocalCluster: on 2 cores, 512x512 at 64 spp
+    on 2 workers ran at 0.63-0.69x the local threaded speed in 128 px tiles (288 tasks) and
+    at 0.95-0.99x in 256 px tiles (72 tasks). Two tiles per thread still balance the load,
+    since units of the next pass start while the last tiles of a pass finish.
+    """
+    side = math.sqrt(width * height / max(1, 2 * threads))
+    side = int(math.ceil(side / 16.0)) * 16
+    return max(TILE_RANGE[0], min(TILE_RANGE[1], side))
+
+
 def _total_threads(client) -> int:
     try:
         return max(1, sum(client.nthreads().values()))
@@ -213,7 +228,7 @@ def _total_threads(client) -> int:
 def render_distributed(scene: LoadedScene | str | dict, *, client=None,
                        scheduler: str | None = None, workers: int | None = None,
                        spp: int | None = None, size: tuple[int, int] | None = None,
-                       seed: int | None = None, device: str = "cpu", tile: int = DIST_TILE,
+                       seed: int | None = None, device: str = "cpu", tile: int | None = None,
                        spp_per_pass: int | None = None, time_budget: float | None = None,
                        progress: bool = False, overrides: dict | None = None,
                        checkpoint: str | Path | None = None, resume: bool = False,
@@ -233,7 +248,8 @@ def render_distributed(scene: LoadedScene | str | dict, *, client=None,
         As for :func:`spectral.render_trace.render`; ``device`` is what each worker renders
         on (``"cuda:0"`` for a worker with a GPU).
     tile
-        Tile side in pixels. The image does not depend on it.
+        Tile side in pixels; by default about two tiles per worker thread
+        (:func:`auto_tile`). The image does not depend on it.
     time_budget
         Seconds; stop once it runs out, keeping every unit merged so far (tiles may then
         differ by a pass; each pixel stays an exact mean of its samples).
@@ -253,30 +269,47 @@ def render_distributed(scene: LoadedScene | str | dict, *, client=None,
         Bit-identical to the local ``render`` of the same scene and seed.
     """
     from spectral.checkpoint import Checkpointer, open_or_start, plan_render
+    from spectral.render_trace import default_threads
 
     distributed = require_distributed()
     loaded = scene if isinstance(scene, LoadedScene) else load_scene(scene, overrides)
     t0 = time.perf_counter()
-    plan, prog, before, resumed = open_or_start(
-        checkpoint, resume, lambda t: plan_render(loaded, size=size, spp=spp, seed=seed,
-                                                  tile=t or tile, spp_per_pass=spp_per_pass),
-        device)
+    r = loaded.model.render
+    width, height = size or (r.width, r.height)
+    own = client is None
+    cluster = None
+    if own and scheduler is not None:
+        client, cluster = connect(scheduler, workers, device=device)
+    # Threads of the cluster to be: a LocalCluster's is known before it starts, so that a
+    # refused checkpoint starts nothing.
+    n_threads = (_total_threads(client) if client is not None
+                 else workers or default_threads())
+    try:
+        plan, prog, before, resumed = open_or_start(
+            checkpoint, resume,
+            lambda t: plan_render(loaded, size=size, spp=spp, seed=seed,
+                                  tile=t or tile or auto_tile(width, height, n_threads),
+                                  spp_per_pass=spp_per_pass), device)
+        if prog.complete:  # a finished checkpoint: nothing to run, no cluster to start
+            if own and client is not None:
+                client.close()
+            return film_result(loaded, prog.film, before, plan.seed, False,
+                               {"device": device, "distributed": True, "tile": plan.tile,
+                                "units": plan.units, "checkpoint": str(checkpoint),
+                                "resumed": resumed})
+        if client is None:
+            client, cluster = connect(None, workers, device=device)
+    except BaseException:
+        if own and client is not None:
+            client.close()
+        raise
     name = loaded.model.scene.name or loaded.source
     ckp = Checkpointer(Path(checkpoint) if checkpoint is not None else None,
                        checkpoint_every, device, name, before, t0, t0)
     job = make_job(loaded, plan, device, hook)
-    cluster = None
-    own = client is None
-    if prog.complete:  # a finished checkpoint: nothing to run, no cluster to start
-        return film_result(loaded, prog.film, before, plan.seed, False,
-                           {"device": device, "distributed": True, "tile": plan.tile,
-                            "units": plan.units, "checkpoint": str(checkpoint),
-                            "resumed": resumed})
-    if own:
-        client, cluster = connect(scheduler, workers, device=device)
     nonce = uuid.uuid4().hex[:8]
     n_threads = _total_threads(client)
-    width = window or max(16, 4 * n_threads)
+    in_flight = window or max(16, 4 * n_threads)
     todo = iter(prog.remaining())
     live: dict = {}
     triangles = 0
@@ -286,7 +319,7 @@ def render_distributed(scene: LoadedScene | str | dict, *, client=None,
     ac = distributed.as_completed()
 
     def top_up():
-        while len(live) < width:
+        while len(live) < in_flight:
             u = next(todo, None)
             if u is None:
                 return
