@@ -488,6 +488,10 @@ class LoadedScene:
         return p if p.is_absolute() else self.base_dir / p
 
     def __getattr__(self, item):
+        # Forward scene fields (camera, render, ...) to the model; never the dataclass's own
+        # fields or dunders, which an unpickler looks up before they exist.
+        if item.startswith("__") or item in ("model", "source", "base_dir"):
+            raise AttributeError(item)
         return getattr(self.model, item)
 
 

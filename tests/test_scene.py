@@ -147,3 +147,12 @@ def test_overrides_are_validated():
     with pytest.raises(SceneError) as exc:
         load_scene("whitted", {"render": {"spp": 0}})
     assert "render.spp" in str(exc.value)
+
+
+def test_loaded_scene_pickles():
+    import pickle
+
+    scene = load_scene("gem")
+    again = pickle.loads(pickle.dumps(scene))
+    assert again.model == scene.model and again.base_dir == scene.base_dir
+    assert again.camera.eye == scene.camera.eye
