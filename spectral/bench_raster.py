@@ -32,6 +32,23 @@ def _rss_mib() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+def machine_parallelism(threads: int) -> float:
+    """How much faster ``threads`` threads of plain compute (SHA-256, which releases the GIL)
+    run than one: what this machine grants right now, to read the scaling figures against."""
+    import hashlib
+    from concurrent.futures import ThreadPoolExecutor
+
+    data = b"\0" * (48 << 20)
+    t = time.perf_counter()
+    hashlib.sha256(data).digest()
+    one = time.perf_counter() - t
+    with ThreadPoolExecutor(threads) as pool:
+        t = time.perf_counter()
+        list(pool.map(lambda _: hashlib.sha256(data).digest(), range(threads)))
+        many = time.perf_counter() - t
+    return threads * one / many
+
+
 def _orbit_eye(deg: float) -> tuple[float, float, float]:
     a = np.radians(deg)
     return (4.0 * np.sin(a), 1.9, 4.0 * np.cos(a))
@@ -104,6 +121,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"raster benchmark: {a.size}x{a.size}, threads {threads_list}, "
           f"{os.cpu_count()} CPU cores; warm, median of "
           f"{a.frames or ('5/3' if a.quick else '15/7')} frames")
+    if all_threads > 1:
+        print(f"machine check: {all_threads} threads of plain compute ran "
+              f"{machine_parallelism(all_threads):.2f}x one thread (a shared, busy machine "
+              "gives less than the core count)")
     rows = []
     t0 = time.perf_counter()
     from spectral import meshes, render_raster
@@ -139,6 +160,8 @@ def main(argv: list[str] | None = None) -> int:
                 if one and many:
                     print(f"scaling {name} {mode:<8}: {all_threads} threads "
                           f"{one[0]['median_s'] / many[0]['median_s']:.2f}x one thread")
+    if all_threads > 1:
+        print(f"machine check after: {machine_parallelism(all_threads):.2f}x")
     peak = _rss_mib()
     print()
     print(f"peak RSS {peak:.0f} MiB (limit for the 1.31M mesh: {RSS_LIMIT_MIB} MiB) - "
