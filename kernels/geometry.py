@@ -1,7 +1,8 @@
 """Ray–surface intersection, exact and analytic, in each shape's own frame.
 
 Every routine takes a ray (o, d) already in the shape's frame, a range (tmin, tmax), and
-returns a :class:`SurfHit`; ``t < 0`` means no hit. Normals are the outward geometric
+returns a :class:`SurfHit`; ``t < 0`` means no hit. A sphere's uv is computed by
+:func:`sphere_uv` when the hit is known to be the closest. Normals are the outward geometric
 normals, so a ray leaving a solid sees dot(d, n) > 0. Local frames:
 
 - sphere: centred at the origin, radius r;
@@ -78,7 +79,8 @@ def hit_sphere(o: wp.vec3, d: wp.vec3, r: float, tmin: float, tmax: float) -> Su
     if t <= tmin or t >= tmax:
         return no_hit()
     p = o + t * d
-    return make_hit(t, p / r, sphere_uv(p))
+    # uv (two inverse trigonometric calls) is left to the caller, for the closest hit only
+    return make_hit(t, p / r, wp.vec2(0.0, 0.0))
 
 
 @wp.func

@@ -31,6 +31,8 @@ from kernels.spectra import LAMBDA_MIN, N_HERO, N_LAMBDA, cmf_at, spectrum4
 from kernels.structs import (LIGHT_BEAM, LIGHT_POINT, LIGHT_RECT, LIGHT_SPHERE, LIGHT_SPOT,
                              CameraK, LightK, MaterialK, SceneK)
 
+wp.set_module_options({"enable_backward": False})  # no gradients of a render
+
 MODE_LIGHT_ONLY = wp.constant(0)   # every light → ... → diffuse → eye path
 MODE_WITH_WHITTED = wp.constant(1)  # only paths with ≥ 1 event before the diffuse hit
 

@@ -4,8 +4,8 @@ colour, indices of refraction of the media on both sides of an interface.
 
 import warp as wp
 
-from kernels.geometry import (SurfHit, hit_box, hit_lens, hit_plane, hit_prism, hit_sphere,
-                              no_hit)
+from kernels.geometry import (MISS, SurfHit, hit_box, hit_lens, hit_plane, hit_prism,
+                              make_hit, no_hit, sphere_roots, sphere_uv)
 from kernels.optics import ior_at
 from kernels.spectra import spectrum4
 from kernels.structs import (SHAPE_BOX, SHAPE_LENS, SHAPE_PLANE, SHAPE_PRISM, SHAPE_SPHERE,
@@ -29,9 +29,28 @@ class Hit:
 
 
 @wp.func
+def sphere_t(s: ShapeK, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float) -> float:
+    """First crossing of a sphere, in world space (a sphere needs no frame)."""
+    ok, t0, t1 = sphere_roots(o, d, s.center, s.a[0] * s.scale)
+    if not ok:
+        return MISS
+    t = t0
+    if t <= tmin:
+        t = t1
+    if t <= tmin or t >= tmax:
+        return MISS
+    return t
+
+
+@wp.func
 def intersect_shape(s: ShapeK, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float) -> SurfHit:
     """Transform the ray into the shape's frame (rotation, uniform scale), intersect, and
     bring t and the normal back to world space."""
+    if s.kind == SHAPE_SPHERE:
+        t = sphere_t(s, o, d, tmin, tmax)
+        if t < 0.0:
+            return no_hit()
+        return make_hit(t, wp.normalize(o + t * d - s.center), wp.vec2(0.0, 0.0))
     rt = wp.transpose(s.rot)
     inv = 1.0 / s.scale
     ol = rt * (o - s.center) * inv
@@ -39,9 +58,7 @@ def intersect_shape(s: ShapeK, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float)
     lmin = tmin * inv
     lmax = tmax * inv
     h = no_hit()
-    if s.kind == SHAPE_SPHERE:
-        h = hit_sphere(ol, dl, s.a[0], lmin, lmax)
-    elif s.kind == SHAPE_PLANE:
+    if s.kind == SHAPE_PLANE:
         h = hit_plane(ol, dl, s.a[0], s.a[1], s.a[2], lmin, lmax)
     elif s.kind == SHAPE_BOX:
         h = hit_box(ol, dl, s.a, lmin, lmax)
@@ -53,6 +70,14 @@ def intersect_shape(s: ShapeK, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float)
         h.t = h.t * s.scale
         h.n = wp.normalize(s.rot * h.n)
     return h
+
+
+@wp.func
+def shape_t(s: ShapeK, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float) -> float:
+    """Only the distance to the first crossing (MISS if none): the cheap test of the loop."""
+    if s.kind == SHAPE_SPHERE:
+        return sphere_t(s, o, d, tmin, tmax)
+    return intersect_shape(s, o, d, tmin, tmax).t
 
 
 @wp.func
@@ -89,27 +114,48 @@ def mesh_hit(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float, best: Hit) -> Hit:
 
 @wp.func
 def intersect_scene(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float) -> Hit:
-    """The closest hit along o + t·d, 0 < t < tmax."""
+    """The closest hit along o + t·d, 0 < t < tmax. Shapes are tested for distance only;
+    the normal and uv are computed once, for the closest."""
     best = Hit()
     best.found = 0
     best.t = tmax
+    best_i = int(-1)
     for i in range(sc.n_shapes):
-        s = sc.shapes[i]
-        h = intersect_shape(s, o, d, 0.0, best.t)
-        if h.t > 0.0 and h.t < best.t:
-            best.found = 1
-            best.t = h.t
-            best.ng = h.n
-            best.ns = h.n
-            best.uv = h.uv
-            best.material = s.material
-            best.closed = s.closed
-            best.light = s.light
+        t = shape_t(sc.shapes[i], o, d, 0.0, best.t)
+        if t > 0.0 and t < best.t:
+            best.t = t
+            best_i = i
     if sc.has_mesh != 0:
         best = mesh_hit(sc, o, d, best.t, best)
+    if best.found == 0 and best_i >= 0:
+        s = sc.shapes[best_i]
+        h = intersect_shape(s, o, d, 0.0, 1.0e30)
+        best.found = 1
+        best.t = h.t
+        best.ng = h.n
+        best.ns = h.n
+        best.uv = h.uv
+        if s.kind == SHAPE_SPHERE and s.textured != 0:
+            best.uv = sphere_uv(wp.transpose(s.rot) * (o + h.t * d - s.center))
+        best.material = s.material
+        best.closed = s.closed
+        best.light = s.light
     if best.found != 0:
         best.p = o + best.t * d
     return best
+
+
+@wp.func
+def occluded(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float) -> bool:
+    """Any hit on o → o + tmax·d, stopping at the first (shadow rays through opaque
+    occluders); the surfaces of lights do not occlude."""
+    for i in range(sc.n_shapes):
+        s = sc.shapes[i]
+        if s.light < 0 and shape_t(s, o, d, 0.0, tmax) > 0.0:
+            return True
+    if sc.has_mesh != 0:
+        return wp.mesh_query_ray_anyhit(sc.mesh, wp.vec3f(o), wp.vec3f(d), wp.float32(tmax))
+    return False
 
 
 @wp.func
@@ -123,6 +169,10 @@ def offset_point(p: wp.vec3, n: wp.vec3, eps: float) -> wp.vec3:
 def shadow_transmittance(sc: SceneK, o: wp.vec3, d: wp.vec3, dist: float) -> float:
     """1 if nothing blocks o → o + dist·d; with the option lifted, transparent surfaces pass
     light attenuated by Kt each (unrefracted, restriction 5 of the text)."""
+    if sc.shadow_transparent == 0:
+        if occluded(sc, o, d, dist):
+            return 0.0
+        return 1.0
     T = float(1.0)
     start = o
     remaining = dist

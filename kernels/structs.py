@@ -70,6 +70,7 @@ class ShapeK:
     material: int
     closed: int          # 1: a solid whose inside is a medium
     light: int           # index of the light this shape is the surface of, −1 otherwise
+    textured: int        # 1 if its material has a texture (then uv is computed)
     center: wp.vec3
     rot: wp.mat33        # local → world rotation (columns are the local axes)
     scale: float

@@ -27,7 +27,10 @@ from kernels.shading import reflection_model, retro_cos_p
 from kernels.spectra import N_HERO, radiance_to_xyz, sample_wavelengths, spectrum4
 from kernels.structs import BG_CONSTANT, BG_IMAGE, CameraK, MaterialK, SceneK
 
-STACK = wp.constant(40)
+# No gradients are taken of a render: skip the adjoint kernels (shorter compiles).
+wp.set_module_options({"enable_backward": False})
+
+STACK = wp.constant(24)  # depth-first: a dielectric tree needs depth + 1 entries
 
 
 @wp.func

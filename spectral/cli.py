@@ -40,7 +40,10 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _warning_line(message, category, filename, lineno, file=None, line=None):
-    print(f"spectral: warning: {message}", file=sys.stderr)
+    # Warnings about the user's input (scenes, meshes) are one line; library noise
+    # (resource and deprecation warnings of dependencies) is not the user's business.
+    if issubclass(category, UserWarning):
+        print(f"spectral: warning: {message}", file=sys.stderr)
 
 
 # --------------------------------------------------------------------------- commands

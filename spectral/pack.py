@@ -228,6 +228,7 @@ class _Packer:
         s = K.ShapeK()
         s.material = self.material_of(obj, i)
         s.closed, s.light = 1, -1
+        s.textured = int(self.model_material(obj).texture is not None)
         s.a = s.b = wp.vec3(0.0)
         m4 = obj.transform.matrix()
         rot, scale = _rotation(m4)
@@ -273,7 +274,7 @@ class _Packer:
     def light_shape(self, light: AreaLight, index: int) -> K.ShapeK:
         s = K.ShapeK()
         s.material = self.emitter_material(light)
-        s.light, s.scale, s.b = index, 1.0, wp.vec3(0.0)
+        s.light, s.scale, s.b, s.textured = index, 1.0, wp.vec3(0.0), 0
         if light.shape == "rect":
             u, v = np.asarray(light.u, float), np.asarray(light.v, float)
             n = np.cross(u, v)
