@@ -109,6 +109,24 @@ def frost_lobe(t: wp.vec3, frost: float, u1: float, u2: float) -> wp.vec3:
 
 
 @wp.func
+def push_branch(n: int, so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3),
+                st: wp.array(dtype=wp.vec4), smed: wp.array(dtype=wp.vec4i),
+                sint: wp.array(dtype=wp.vec3i), slen: wp.array(dtype=float), o: wp.vec3,
+                d: wp.vec3, w: wp.vec4, media: wp.vec4i, state: wp.vec3i, plen: float,
+                min_contrib: float) -> int:
+    """Push a branch onto the stack if it still matters and fits; the new stack size."""
+    if max4(w) <= min_contrib or n >= STACK:
+        return n
+    so[n] = o
+    sd[n] = d
+    st[n] = w
+    smed[n] = media
+    sint[n] = state
+    slen[n] = plen
+    return n + 1
+
+
+@wp.func
 def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int,
                   sample: int, so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3),
                   st: wp.array(dtype=wp.vec4), smed: wp.array(dtype=wp.vec4i),
@@ -163,16 +181,10 @@ def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int
         r_dir = reflect_dir(d, ns)
         if wp.dot(r_dir, ng) <= 0.0:
             r_dir = reflect_dir(d, ng)
-        if m.kr > 0.0 and n < STACK:
+        if m.kr > 0.0:
             w = wp.cw_mul(thr, conductor_weight(sc, m, cos_i, material_ior4(sc, cur, lam), lam))
-            if max4(w) > sc.min_contrib:
-                so[n] = p_out
-                sd[n] = r_dir
-                st[n] = w
-                smed[n] = media
-                sint[n] = wp.vec3i(depth + 1, mc, single)
-                slen[n] = plen
-                n += 1
+            n = push_branch(n, so, sd, st, smed, sint, slen, p_out, r_dir, w, media,
+                            wp.vec3i(depth + 1, mc, single), plen, sc.min_contrib)
         if m.kt <= 0.0:
             continue
         # Media on both sides; a thin (open) surface changes no medium and bends nothing.
@@ -183,15 +195,9 @@ def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int
         fres = sc.fresnel_split != 0 and m.fresnel != 0
         if fres:
             R = fresnel4(cos_i, eta)
-            w = wp.cw_mul(thr, R) * m.kt
-            if max4(w) > sc.min_contrib and n < STACK:
-                so[n] = p_out
-                sd[n] = r_dir
-                st[n] = w
-                smed[n] = media
-                sint[n] = wp.vec3i(depth + 1, mc, single)
-                slen[n] = plen
-                n += 1
+            n = push_branch(n, so, sd, st, smed, sint, slen, p_out, r_dir,
+                            wp.cw_mul(thr, R) * m.kt, media, wp.vec3i(depth + 1, mc, single),
+                            plen, sc.min_contrib)
         thr_t = thr
         single_t = single
         if single == 0 and is_dispersive(eta) != 0:
@@ -213,14 +219,8 @@ def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int
             t2 = frost_lobe(t_dir, m.frost, u1, u2)
             if wp.dot(t2, ng) < 0.0:
                 t_dir = t2
-        if max4(w_t) > sc.min_contrib and n < STACK:
-            so[n] = p_t
-            sd[n] = t_dir
-            st[n] = w_t
-            smed[n] = media_t
-            sint[n] = wp.vec3i(depth + 1, mc_t, single_t)
-            slen[n] = plen
-            n += 1
+        n = push_branch(n, so, sd, st, smed, sint, slen, p_t, t_dir, w_t, media_t,
+                        wp.vec3i(depth + 1, mc_t, single_t), plen, sc.min_contrib)
     return L, rays
 
 

@@ -163,22 +163,8 @@ class RasterResult:
 
 def _warp():
     """warp, initialised quietly (through spectral._warp where the project has it)."""
-    try:
-        from spectral._warp import wp
-    except ImportError:
-        import warp as wp
+    from spectral._warp import wp
 
-        wp.config.log_level = wp.LOG_WARNING
-        if not getattr(wp, "_spectral_ready", False):
-            saved, devnull = os.dup(2), os.open(os.devnull, os.O_WRONLY)
-            try:
-                os.dup2(devnull, 2)     # the native "no CUDA driver" line means nothing here
-                wp.init()
-            finally:
-                os.dup2(saved, 2)
-                os.close(saved)
-                os.close(devnull)
-            wp._spectral_ready = True
     import kernels.raster as K
 
     return wp, K

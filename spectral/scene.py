@@ -26,8 +26,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import (BaseModel, ConfigDict, Field, ValidationError, field_validator,
-                      model_validator)
+from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, ValidationError,
+                      field_validator, model_validator)
 
 from spectral.errors import SceneError
 
@@ -49,10 +49,13 @@ class Model(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
-def _nonzero(v: Vec3, what: str) -> Vec3:
+def _nonzero(v: Vec3) -> Vec3:
     if math.sqrt(sum(c * c for c in v)) == 0.0:
-        raise ValueError(f"{what} must not be the zero vector")
+        raise ValueError("must not be the zero vector")
     return v
+
+
+Direction = Annotated[Vec3, AfterValidator(_nonzero)]   # a direction or normal: not zero
 
 
 # --------------------------------------------------------------------------- spectra
@@ -215,15 +218,11 @@ class Plane(_Object):
 
     type: Literal["plane"]
     point: Vec3 = (0.0, 0.0, 0.0)
-    normal: Vec3 = (0.0, 1.0, 0.0)
+    normal: Direction = (0.0, 1.0, 0.0)
     u_axis: Vec3 | None = None
     size: tuple[Positive, Positive] | None = None
     radius: Positive | None = None
 
-    @field_validator("normal")
-    @classmethod
-    def _n(cls, v: Vec3) -> Vec3:
-        return _nonzero(v, "normal")
 
     @model_validator(mode="after")
     def _bounded(self) -> "Plane":
@@ -260,7 +259,7 @@ class Lens(_Object):
     thickness: Positive
     diameter: Positive
     center: Vec3 = (0.0, 0.0, 0.0)
-    axis: Vec3 = (0.0, 0.0, 1.0)
+    axis: Direction = (0.0, 0.0, 1.0)
 
     @field_validator("r1", "r2")
     @classmethod
@@ -269,10 +268,6 @@ class Lens(_Object):
             raise ValueError("a radius must be non-zero (use inf for a flat face)")
         return v
 
-    @field_validator("axis")
-    @classmethod
-    def _axis(cls, v: Vec3) -> Vec3:
-        return _nonzero(v, "axis")
 
     @model_validator(mode="after")
     def _fits(self) -> "Lens":
@@ -319,26 +314,18 @@ class PointLight(_Light):
 class SpotLight(_Light):
     type: Literal["spot"]
     position: Vec3
-    direction: Vec3
+    direction: Direction
     intensity: NonNegative = 1.0
     cone_deg: Annotated[float, Field(gt=0.0, le=90.0)] = 30.0
     falloff_deg: NonNegative = 5.0
 
-    @field_validator("direction")
-    @classmethod
-    def _d(cls, v: Vec3) -> Vec3:
-        return _nonzero(v, "direction")
 
 
 class DirectionalLight(_Light):
     type: Literal["directional"]
-    direction: Vec3
+    direction: Direction
     irradiance: NonNegative = 1.0
 
-    @field_validator("direction")
-    @classmethod
-    def _d(cls, v: Vec3) -> Vec3:
-        return _nonzero(v, "direction")
 
 
 class AreaLight(_Light):
@@ -368,7 +355,7 @@ class BeamLight(_Light):
 
     type: Literal["beam"]
     origin: Vec3
-    direction: Vec3
+    direction: Direction
     shape: Literal["round", "slit"] = "round"
     radius: Positive = 0.01
     width: Positive = 0.01
@@ -376,10 +363,6 @@ class BeamLight(_Light):
     up: Vec3 = (0.0, 0.0, 1.0)
     power: NonNegative = 1.0
 
-    @field_validator("direction")
-    @classmethod
-    def _d(cls, v: Vec3) -> Vec3:
-        return _nonzero(v, "direction")
 
 
 SceneLight = Annotated[Union[PointLight, SpotLight, DirectionalLight, AreaLight, BeamLight],
