@@ -120,10 +120,11 @@ def _tiles(width: int, height: int, tile: int) -> list[tuple[int, int, int, int]
             for y in range(0, height, tile) for x in range(0, width, tile)]
 
 
-def _passes(spp: int, target: int = 16) -> list[tuple[int, int]]:
-    """Sample ranges of the progressive passes: 1, 1, 2, 4, ... samples, doubling up to
-    spp/target, so the first image comes at once and a long render has ~target passes."""
-    cap = max(1, -(-spp // target))
+def _passes(spp: int) -> list[tuple[int, int]]:
+    """Sample ranges of the progressive passes: 1, 1, 2, 4, ... samples, doubling up to a
+    quarter of the render, so the first image comes at once while each pixel is launched
+    only a handful of times (every launch of a pixel costs ~0.3 µs of set-up)."""
+    cap = max(1, -(-spp // 4))
     out, s, size = [], 0, 1
     while s < spp:
         out.append((s, min(s + size, spp)))
