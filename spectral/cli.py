@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 import warnings
 from typing import Callable
@@ -111,10 +112,26 @@ def _version() -> str:
         return "unknown (not installed)"
 
 
+_VECTOR = re.compile(r"^-?[0-9.]+(e-?[0-9]+)?(,-?[0-9.]+(e-?[0-9]+)?)+$")
+
+
+def _join_negative_vectors(argv: list[str]) -> list[str]:
+    """``--origin -1,0,2`` → ``--origin=-1,0,2``: argparse would take ``-1,0,2`` for an
+    option, so a comma vector that starts with a minus is joined to the option before it."""
+    out: list[str] = []
+    for tok in argv:
+        if (tok.startswith("-") and _VECTOR.match(tok) and out and out[-1].startswith("--")
+                and "=" not in out[-1]):
+            out[-1] = f"{out[-1]}={tok}"
+        else:
+            out.append(tok)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     warnings.showwarning = _warning_line
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(_join_negative_vectors(sys.argv[1:] if argv is None else argv))
     if not getattr(args, "func", None):
         parser.print_help()
         return 2

@@ -126,3 +126,12 @@ def test_fresh_virtual_environment_installs_and_runs(tmp_path):
                        text=True, cwd=tmp_path, env=env)
     assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1
     assert "/no/such/file.toml" in p.stderr
+
+
+def test_negative_vector_options_parse():
+    p = run("trace", "bench-prism", "--origin", "-1,-0.29,0", "--direction", "0.884,0.467,0",
+            "--wavelength", "589.3", "--json")
+    assert p.returncode == 0, p.stderr
+    events = json.loads(p.stdout)
+    events = events.get("events", events) if isinstance(events, dict) else events
+    assert [e["kind"] for e in events][:2] == ["refract", "refract"]
