@@ -45,7 +45,7 @@ ENTRIES = [
      "An N-BK7 lens at its F-line (486 nm) focus: a blue core in a red halo."),
     ("lens-focus-red", "lens-focus-red", {"photons": 8_000_000},
      "The same lens at its C-line (656 nm) focus: a red core in a blue halo."),
-    ("rainbow", "rainbow", {"photons": 16_000_000},
+    ("rainbow", "rainbow", {"photons": 24_000_000, "size": (360, 360)},
      "Parallel white light on a water drop: the primary bow at 42°, the secondary at 51°, "
      "colours in opposite order, Alexander's dark band between them."),
 ]
