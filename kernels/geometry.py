@@ -49,7 +49,11 @@ def sphere_roots(o: wp.vec3, d: wp.vec3, c: wp.vec3, r: float):
     oc = o - c
     b = wp.dot(oc, d)
     q = wp.dot(oc, oc) - r * r
-    disc = b * b - q
+    # r² − |oc − b·d|² rather than b² − q: for a small sphere seen from afar b² and q are
+    # nearly equal, and their float32 difference would snap hits onto rings (Haines et al.,
+    # Ray Tracing Gems ch. 7).
+    f = oc - b * d
+    disc = r * r - wp.dot(f, f)
     if disc < 0.0:
         return False, 0.0, 0.0
     s = wp.sqrt(disc)

@@ -192,3 +192,16 @@ def test_lens_axial_thickness_and_sag():
     # a flat (R = 0 stands for infinity) back face
     t, n = _hits(2, (r1, 0.0, thick), h, np.array([[0.0, 0.1, 0.0]]), np.array([[0, 0, 1.0]]))
     assert t[0] == pytest.approx(thick / 2, abs=1e-6) and n[0] == pytest.approx([0, 0, 1])
+
+
+def test_small_distant_sphere_hits_are_precise():
+    """A 1 cm sphere seen from 2 m: b² − c cancels in float32 and would snap the hits to
+    rings of the impact parameter; the geometric discriminant keeps them on the surface."""
+    r = 0.01
+    b = np.linspace(0.0, 0.98, 99) * r
+    o = np.stack([b, np.zeros_like(b), np.full_like(b, 2.0)], axis=1)
+    d = np.tile([0.0, 0.0, -1.0], (len(b), 1))
+    t, n = _hits(0, (r, 0, 0), 0.0, o, d)
+    z_hit = 2.0 - t
+    np.testing.assert_allclose(z_hit, np.sqrt(r * r - b * b), atol=2e-6)
+    np.testing.assert_allclose(n[:, 2], np.sqrt(r * r - b * b) / r, atol=5e-4)
