@@ -21,11 +21,12 @@ a CPU launch runs its threads in order, so the result is reproducible.
 
 import warp as wp
 
-from kernels.optics import fresnel4, fresnel_conductor, is_dispersive, reflect_dir, refract_dir
+from kernels.optics import fresnel4, is_dispersive, reflect_dir, refract_dir
 from kernels.rng import rand01
 from kernels.scene_query import (absorption4, incident_normals, intersect_scene,
-                                 material_ior4, max4, media_beyond, medium_top, offset_point,
-                                 shadow_transmittance, surface_colour)
+                                 material_ior4, max4, media_beyond, medium_top,
+                                 mirror_reflectance4, offset_point, shadow_transmittance,
+                                 surface_colour)
 from kernels.shading import phong_cos_p, retro_cos_p
 from kernels.spectra import LAMBDA_MIN, N_HERO, N_LAMBDA, cmf_at, spectrum4
 from kernels.structs import (LIGHT_BEAM, LIGHT_POINT, LIGHT_RECT, LIGHT_SPHERE, LIGHT_SPOT,
@@ -249,13 +250,7 @@ def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o
         n_i = material_ior4(sc, cur, lam)
         p_mirror = wp.vec4(0.0)
         if m.kr > 0.0:
-            p_mirror = spectrum4(sc.spectra, m.reflect, lam) * m.kr
-            if m.cond_n >= 0:
-                cn = spectrum4(sc.spectra, m.cond_n, lam)
-                ck = spectrum4(sc.spectra, m.cond_k, lam)
-                for i in range(N_HERO):
-                    p_mirror[i] = p_mirror[i] * fresnel_conductor(cos_i, cn[i] / n_i[i],
-                                                                  ck[i] / n_i[i])
+            p_mirror = mirror_reflectance4(sc, m, cos_i, n_i, lam)
         n_t = n_i
         media_t = media
         mc_t = mc

@@ -34,11 +34,11 @@ doi:10.1145/358876.358882.
 
 import warp as wp
 
-from kernels.optics import fresnel_conductor, fresnel_dielectric, reflect_dir, refract_dir
+from kernels.optics import fresnel_dielectric, reflect_dir, refract_dir
 from kernels.scene_query import (Hit, absorption4, incident_normals, intersect_scene,
-                                 material_ior4, media_beyond, medium_top, offset_point)
-from kernels.spectra import spectrum_at
-from kernels.structs import MaterialK, SceneK
+                                 material_ior4, media_beyond, medium_top, mirror_reflectance,
+                                 offset_point)
+from kernels.structs import SceneK
 
 EVENT_REFLECT = wp.constant(0)
 EVENT_REFRACT = wp.constant(1)
@@ -117,18 +117,6 @@ def path_event(kind: int, ray: PathRay, material: int, p: wp.vec3, d_out: wp.vec
 
 
 @wp.func
-def mirror_weight(sc: SceneK, m: MaterialK, cos_i: float, n_out: float, lam: float) -> float:
-    """Kr times the mirror's reflectance at λ, times the conductor Fresnel term if it has
-    n, k (the renderer's reflected branch of a mirror)."""
-    w = m.kr * spectrum_at(sc.spectra, m.reflect, lam)
-    if m.cond_n >= 0:
-        n = spectrum_at(sc.spectra, m.cond_n, lam)
-        k = spectrum_at(sc.spectra, m.cond_k, lam)
-        w = w * fresnel_conductor(cos_i, n / n_out, k / n_out)
-    return w
-
-
-@wp.func
 def split_choice(choices: wp.array(dtype=int), n_choices: int, splits: int,
                  default_branch: int) -> int:
     if splits < n_choices:
@@ -169,7 +157,7 @@ def scatter(sc: SceneK, hit: Hit, ray: PathRay, lam: wp.vec4, event: int) -> Sca
     out.fresnel = 0.0
     w_mirror = float(0.0)
     if m.kr > 0.0:
-        w_mirror = mirror_weight(sc, m, cos_i, out.n_i, lam[0])
+        w_mirror = mirror_reflectance(sc, m, cos_i, out.n_i, lam[0])
     out.refl = path_ray(offset_point(hit.p, ng, sc.ray_eps), r_dir, w * w_mirror, ray.media,
                         ray.count, ray.depth + 1, event, ray.splits)
     out.refr = out.refl

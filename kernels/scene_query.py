@@ -6,8 +6,8 @@ import warp as wp
 
 from kernels.geometry import (MISS, SurfHit, hit_box, hit_lens, hit_plane, hit_prism,
                               make_hit, no_hit, sphere_roots, sphere_uv)
-from kernels.optics import ior_at
-from kernels.spectra import spectrum4
+from kernels.optics import fresnel_conductor, ior_at
+from kernels.spectra import spectrum4, spectrum_at
 from kernels.structs import (SHAPE_BOX, SHAPE_LENS, SHAPE_PLANE, SHAPE_PRISM, SHAPE_SPHERE,
                              TEX_CHECKER, TEX_IMAGE, MaterialK, SceneK, ShapeK)
 
@@ -334,3 +334,24 @@ def absorption4(sc: SceneK, mat: int, lam: wp.vec4, dist: float) -> wp.vec4:
 def max4(v: wp.vec4) -> float:
     return wp.max(wp.max(v[0], v[1]), wp.max(v[2], v[3]))
 
+
+@wp.func
+def mirror_reflectance(sc: SceneK, m: MaterialK, cos_i: float, n_out: float,
+                       lam: float) -> float:
+    """Kr times the mirror's reflectance at λ (a poor polish reflects red better than blue),
+    times the conductor Fresnel term when the material has tabulated n, k."""
+    w = m.kr * spectrum_at(sc.spectra, m.reflect, lam)
+    if m.cond_n >= 0:
+        n = spectrum_at(sc.spectra, m.cond_n, lam)
+        k = spectrum_at(sc.spectra, m.cond_k, lam)
+        w = w * fresnel_conductor(cos_i, n / n_out, k / n_out)
+    return w
+
+
+@wp.func
+def mirror_reflectance4(sc: SceneK, m: MaterialK, cos_i: float, n_out: wp.vec4,
+                        lam: wp.vec4) -> wp.vec4:
+    return wp.vec4(mirror_reflectance(sc, m, cos_i, n_out[0], lam[0]),
+                   mirror_reflectance(sc, m, cos_i, n_out[1], lam[1]),
+                   mirror_reflectance(sc, m, cos_i, n_out[2], lam[2]),
+                   mirror_reflectance(sc, m, cos_i, n_out[3], lam[3]))

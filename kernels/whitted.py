@@ -18,11 +18,12 @@ import warp as wp
 
 from kernels.camera import camera_ray, filter_offset
 from kernels.lights import light_samples, sample_light
-from kernels.optics import fresnel4, fresnel_conductor, is_dispersive, reflect_dir, refract_dir
+from kernels.optics import fresnel4, is_dispersive, reflect_dir, refract_dir
 from kernels.rng import R2_A1, R2_A2, hash4, lattice1, rand01, stratified1
 from kernels.scene_query import (absorption4, image_rgb, incident_normals, intersect_scene,
-                                 material_ior4, max4, media_beyond, medium_top, offset_point,
-                                 rgb_spectrum, shadow_transmittance, surface_colour)
+                                 material_ior4, max4, media_beyond, medium_top,
+                                 mirror_reflectance4, offset_point, rgb_spectrum,
+                                 shadow_transmittance, surface_colour)
 from kernels.shading import reflection_model, retro_cos_p
 from kernels.spectra import N_HERO, radiance_to_xyz, sample_wavelengths, spectrum4
 from kernels.structs import BG_CONSTANT, BG_IMAGE, CameraK, MaterialK, SceneK
@@ -77,19 +78,6 @@ def local_shading(sc: SceneK, m: MaterialK, p: wp.vec3, ng: wp.vec3, ns: wp.vec3
             spec = rm[1] + m.retro * retro_cos_p(l, v, m.retro_p)
             L += wp.cw_mul(I, C * rm[0] + wp.vec4(spec)) * T
     return L, rays
-
-
-@wp.func
-def conductor_weight(sc: SceneK, m: MaterialK, cos_i: float, n_out: wp.vec4,
-                     lam: wp.vec4) -> wp.vec4:
-    """Kr times the mirror's reflectance spectrum, times conductor Fresnel if it has n, k."""
-    w = spectrum4(sc.spectra, m.reflect, lam) * m.kr
-    if m.cond_n >= 0:
-        n = spectrum4(sc.spectra, m.cond_n, lam)
-        k = spectrum4(sc.spectra, m.cond_k, lam)
-        for i in range(N_HERO):
-            w[i] = w[i] * fresnel_conductor(cos_i, n[i] / n_out[i], k[i] / n_out[i])
-    return w
 
 
 @wp.func
@@ -182,7 +170,7 @@ def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int
         if wp.dot(r_dir, ng) <= 0.0:
             r_dir = reflect_dir(d, ng)
         if m.kr > 0.0:
-            w = wp.cw_mul(thr, conductor_weight(sc, m, cos_i, material_ior4(sc, cur, lam), lam))
+            w = wp.cw_mul(thr, mirror_reflectance4(sc, m, cos_i, material_ior4(sc, cur, lam), lam))
             n = push_branch(n, so, sd, st, smed, sint, slen, p_out, r_dir, w, media,
                             wp.vec3i(depth + 1, mc, single), plen, sc.min_contrib)
         if m.kt <= 0.0:

@@ -3,7 +3,6 @@ mirrors; soft shadows from extended lights; spot cones; textures and image backg
 retroreflection; frosted refraction; emission; interrupting a render."""
 
 import math
-import os
 import signal
 import subprocess
 import sys
@@ -18,7 +17,6 @@ from spectral.colour import xyz_to_linear_srgb
 from spectral.conductors import conductor_nk
 from spectral.optics import fresnel_conductor
 from spectral.render_trace import render
-from spectral.spectrum import WAVELENGTHS_NM
 
 ROOT = Path(__file__).resolve().parents[1]
 
