@@ -79,7 +79,8 @@ def radiance_to_xyz(cmf: wp.array(dtype=wp.vec3), lam: wp.vec4, L: wp.vec4,
     """Monte Carlo estimate of ∫ L(λ)·cmf(λ) dλ / ∫ȳ from the four wavelengths."""
     xyz = wp.vec3(0.0)
     for i in range(N_HERO):
-        p = visible_pdf(lam[i])
-        if p > 0.0 and L[i] != 0.0:
-            xyz += cmf_at(cmf, lam[i]) * (L[i] / (p * float(N_HERO)))
+        if L[i] != 0.0:
+            p = visible_pdf(lam[i])
+            if p > 0.0:
+                xyz += cmf_at(cmf, lam[i]) * (L[i] / (p * float(N_HERO)))
     return xyz / cmf_norm

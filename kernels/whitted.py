@@ -26,7 +26,8 @@ from kernels.scene_query import (absorption4, image_rgb, incident_normals, inter
                                  shadow_transmittance, surface_colour)
 from kernels.shading import reflection_model, retro_cos_p
 from kernels.spectra import N_HERO, radiance_to_xyz, sample_wavelengths, spectrum4
-from kernels.structs import BG_CONSTANT, BG_IMAGE, CameraK, MaterialK, SceneK
+from kernels.structs import (BG_CONSTANT, BG_IMAGE, LIGHT_RECT, LIGHT_SPHERE, CameraK,
+                             MaterialK, SceneK)
 
 # No gradients are taken of a render: skip the adjoint kernels (shorter compiles).
 wp.set_module_options({"enable_backward": False})
@@ -64,9 +65,12 @@ def local_shading(sc: SceneK, m: MaterialK, p: wp.vec3, ng: wp.vec3, ns: wp.vec3
     for li in range(sc.n_lights):
         light = sc.lights[li]
         for k in range(light_samples(light)):
-            dim = branch * 65536 + li * 2048 + 2 * k
-            u1 = rand01(sc.seed, pixel, sample, dim)
-            u2 = rand01(sc.seed, pixel, sample, dim + 1)
+            u1 = float(0.5)
+            u2 = float(0.5)
+            if light.kind == LIGHT_RECT or light.kind == LIGHT_SPHERE:  # only these sample
+                dim = branch * 65536 + li * 2048 + 2 * k
+                u1 = rand01(sc.seed, pixel, sample, dim)
+                u2 = rand01(sc.seed, pixel, sample, dim + 1)
             l, dist, I = sample_light(sc, light, p, eye_dist, k, u1, u2, lam)
             if max4(I) <= 0.0 or wp.dot(l, ng) <= 0.0:
                 continue
@@ -242,8 +246,13 @@ def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: 
     for s in range(s0, s1):
         off = filter_offset(cam.filter, lattice1(s, rot1, R2_A1), lattice1(s, rot2, R2_A2))
         lam = sample_wavelengths(stratified1(s, spp, rotl, rand01(sc.seed, pixel, s, 6)))
-        o, d = camera_ray(cam, float(px) + 0.5 + off[0], float(py) + 0.5 + off[1],
-                          rand01(sc.seed, pixel, s, 4), rand01(sc.seed, pixel, s, 5))
+        lens_u = float(0.5)
+        lens_v = float(0.5)
+        if cam.kind == 2:
+            lens_u = rand01(sc.seed, pixel, s, 4)
+            lens_v = rand01(sc.seed, pixel, s, 5)
+        o, d = camera_ray(cam, float(px) + 0.5 + off[0], float(py) + 0.5 + off[1], lens_u,
+                          lens_v)
         L, r = trace_whitted(sc, o, d, lam, pixel, s, so, sd, st, smed, sint, slen)
         acc += radiance_to_xyz(sc.cmf, lam, L, sc.cmf_norm)
         rays += r
