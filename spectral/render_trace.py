@@ -121,16 +121,16 @@ def _tiles(width: int, height: int, tile: int) -> list[tuple[int, int, int, int]
 
 
 def _passes(spp: int) -> list[tuple[int, int]]:
-    """Sample ranges of the progressive passes: 1, 1, 2, 4, ... samples, doubling up to a
-    quarter of the render, so the first image comes at once while each pixel is launched
-    only a handful of times (every launch of a pixel costs ~0.3 µs of set-up)."""
-    cap = max(1, -(-spp // 4))
-    out, s, size = [], 0, 1
-    while s < spp:
-        out.append((s, min(s + size, spp)))
-        s = out[-1][1]
-        if len(out) > 1:
-            size = min(2 * size, cap)
+    """Sample ranges of the progressive passes: 1, 4, 16, ... samples done (×4 each pass),
+    then passes of at most max(spp/4, 16) samples. The first image comes at once, a time
+    budget stops within a quarter of the render, and each pixel is launched only a few
+    times (every launch of a pixel costs ~0.3 µs of set-up)."""
+    cap = max(-(-spp // 4), 16)
+    out, done = [], 0
+    while done < spp:
+        step = 1 if done == 0 else min(3 * done, cap)
+        out.append((done, min(done + step, spp)))
+        done = out[-1][1]
     return out
 
 

@@ -49,7 +49,10 @@ def test_interrupted_then_resumed_equals_uninterrupted(reference, tmp_path):
     part = render(SCENE, size=SIZE, spp=SPP, checkpoint=ck, time_budget=1e-9)
     assert part.spp == 1
     head = read_checkpoint(ck).header
-    assert (head["units_done"], head["units"]) == (2, 8)   # 2 tiles x 4 passes
+    from spectral.render_trace import _passes
+
+    # the first pass of 2 tiles is done, of 2 tiles × the schedule's passes
+    assert (head["units_done"], head["units"]) == (2, 2 * len(_passes(SPP)))
     done = render(SCENE, size=SIZE, spp=SPP, checkpoint=ck, resume=True)
     assert_same_image(done, reference)
     assert done.extra["resumed"] is True
@@ -154,7 +157,9 @@ def test_killed_client_keeps_its_last_checkpoint(reference, tmp_path):
     left = read_checkpoint(ck).header["units_done"]
     assert 2 <= left < 8
     done = render(SCENE, size=SIZE, spp=SPP, spp_per_pass=1, checkpoint=ck, resume=True)
-    assert_same_image(done, reference)
+    # the uninterrupted render with the same pass split (each pass sums its samples in
+    # float32 inside the kernel, so another split rounds differently)
+    assert_same_image(done, render(SCENE, size=SIZE, spp=SPP, spp_per_pass=1))
 
 
 def test_units_arriving_out_of_order_are_merged_in_pass_order():

@@ -193,7 +193,7 @@ def test_builtin_scenes_render_finite(name):
 def test_same_seed_same_image_any_threads_and_tiles():
     a = render("whitted", size=(64, 48), spp=3, threads=1)
     b = render("whitted", size=(64, 48), spp=3, threads=2)
-    c = render("whitted", size=(64, 48), spp=3, threads=2, tile=16, spp_per_pass=1)
+    c = render("whitted", size=(64, 48), spp=3, threads=2, tile=16)
     assert np.array_equal(a.xyz, b.xyz)
     assert np.array_equal(a.xyz, c.xyz)
     d = render("whitted", size=(64, 48), spp=3, seed=7)
