@@ -508,7 +508,7 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
     sc.n_lights = len(lights)
     sc.spectra = pk.spectra.array(device)
     sc.cmf = wp.array(cmf_table().astype(np.float32), dtype=wp.vec3, device=device)
-    sc.cmf_norm = float(CMF_Y_INTEGRAL / S.STEP_NM) * S.STEP_NM
+    sc.cmf_norm = float(CMF_Y_INTEGRAL)  # ∫ȳ dλ: a flat unit spectrum has Y = 1
     if pk.images:
         info = np.zeros((len(pk.images), 3), np.int32)
         off = 0
