@@ -265,8 +265,17 @@ def render(scene: LoadedScene | str | dict, *, spp: int | None = None,
     interrupted = False
     bar = _progress(len(passes), progress, loaded.model.scene.name or loaded.source)
     pool = ThreadPoolExecutor(max_workers=n_threads)
+    per_sample = None  # seconds per sample of the whole image, measured pass by pass
     try:
         for s0, s1 in passes:
+            if time_budget is not None and per_sample is not None:
+                # Shrink a pass that would overrun the budget to what still fits, then stop.
+                left = time_budget - (time.perf_counter() - t0)
+                fit = int(left / per_sample)
+                if fit < 1:
+                    break
+                s1 = min(s1, s0 + fit)
+            t_pass = time.perf_counter()
             futures = {pool.submit(tr.run, k, s0, s1): k for k in range(len(tr.tiles))}
             # Tiles own disjoint pixels and a pass ends before the next starts, so merging
             # in completion order adds each pixel's samples in pass order: bit-identical.
@@ -274,6 +283,7 @@ def render(scene: LoadedScene | str | dict, *, spp: int | None = None,
                 xyz, nr = f.result()
                 film.add(tr.tiles[futures[f]], xyz, s1 - s0, nr)
             bar.update(1)
+            per_sample = (time.perf_counter() - t_pass) / (s1 - s0)
             if time_budget is not None and time.perf_counter() - t0 >= time_budget:
                 break
     except KeyboardInterrupt:
