@@ -83,6 +83,8 @@ def main(argv: list[str]) -> int:
     p.add_argument("--peers", action="store_true",
                    help="also run Mitsuba 3 (~/.venvs/peer-mi) on S1 in this run")
     p.add_argument("--quick", action="store_true", help="256x256, 1 run")
+    p.add_argument("--memory", action="store_true",
+                   help="also render S1 at 3840x2160 in a child process and report its peak RSS")
     a = p.parse_args(argv)
     if a.quick:
         a.size, a.runs = 256, 1
@@ -122,5 +124,15 @@ def main(argv: list[str]) -> int:
                   f"ratio {rec['median_s'] / rows[('S1 whitted', n_all)]:.2f}")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"\npeak resident memory: {rss:.0f} MiB")
+    if a.memory:
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "spectral", "render", "whitted", "--size",
+                            "3840x2160", "--spp", "2", "-o", str(Path(tmp) / "4k.png"),
+                            "--quiet"], check=True, capture_output=True)
+            child = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+        print(f"3840x2160 S1 render (2 spp, written to PNG/NPY/JSON) in a child process: "
+              f"{time.perf_counter() - t0:.1f} s, peak RSS {child:.0f} MiB for the whole process "
+              f"(target: < 1 GiB beyond the scene)")
     sys.stdout.flush()
     return 0
