@@ -1,16 +1,15 @@
 """Counter-based random numbers: a PCG hash of (seed, pixel, sample, dimension).
 
 Every random number is a pure function of its coordinates, so a render is the same whatever
-the tiling, the number of threads or the device. Camera positions and wavelengths use rank-1
-lattices (R2 / golden ratio, Roberts 2018) in 32-bit fixed point, rotated per pixel
-(Cranley–Patterson), which stratify any sample count.
+the tiling, the number of threads or the device. Pixel positions use the R2 rank-1 lattice
+(Roberts 2018) in 32-bit fixed point, rotated per pixel (Cranley–Patterson), which stratifies
+any sample count; wavelengths are stratified in an order permuted independently of it.
 """
 
 import warp as wp
 
 R2_A1 = wp.constant(wp.uint32(3242174889))   # 0.7548776662 · 2^32 (plastic number)
 R2_A2 = wp.constant(wp.uint32(2447445413))   # 0.5698402910 · 2^32
-GOLDEN = wp.constant(wp.uint32(2654435769))  # 0.6180339887 · 2^32
 PCG_MUL = wp.constant(wp.uint32(747796405))
 PCG_INC = wp.constant(wp.uint32(2891336453))
 PCG_OUT = wp.constant(wp.uint32(277803737))

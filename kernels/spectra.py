@@ -68,12 +68,6 @@ def sample_wavelengths(u: float) -> wp.vec4:
 
 
 @wp.func
-def wavelength_pdfs(lam: wp.vec4) -> wp.vec4:
-    return wp.vec4(visible_pdf(lam[0]), visible_pdf(lam[1]), visible_pdf(lam[2]),
-                   visible_pdf(lam[3]))
-
-
-@wp.func
 def radiance_to_xyz(cmf: wp.array(dtype=wp.vec3), lam: wp.vec4, L: wp.vec4,
                     cmf_norm: float) -> wp.vec3:
     """Monte Carlo estimate of ∫ L(λ)·cmf(λ) dλ / ∫ȳ from the four wavelengths."""
