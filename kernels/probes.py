@@ -68,3 +68,14 @@ def probe_hits(kind: int, params: wp.vec3, extra: float, o: wp.array(dtype=wp.ve
         h = hit_lens(o[i], d[i], params[0], params[1], params[2], extra, 0.0, tmax)
     t[i] = h.t
     normal[i] = h.n
+
+
+@wp.kernel
+def probe_mesh_rays(mesh: wp.uint64, o: wp.array(dtype=wp.vec3), d: wp.array(dtype=wp.vec3),
+                    t: wp.array(dtype=float)):
+    """Closest hit of each ray on a wp.Mesh (t = −1 on a miss): raw ray casting."""
+    i = wp.tid()
+    q = wp.mesh_query_ray(mesh, o[i], d[i], 1.0e6)
+    t[i] = -1.0
+    if q.result:
+        t[i] = q.t

@@ -16,6 +16,7 @@ BENCHMARKS = {
     "trace": ("spectral.bench_trace", "Whitted tracer on scene S1 and a mesh scene"),
     "raster": ("spectral.bench_raster", "flat/Gouraud/Phong raster fps on icospheres"),
     "light": ("spectral.bench_light", "forward light tracing on the prism scenes"),
+    "rays": ("spectral.bench_rays", "raw closest-hit ray casting on an 82k-triangle mesh"),
     "distributed": ("spectral.bench_distributed", "Dask LocalCluster speed-up"),
 }
 
