@@ -280,6 +280,29 @@ def blend3(w: wp.vec3, a: wp.vec3, b: wp.vec3, c: wp.vec3) -> wp.vec3:
 
 
 @wp.func
+def view_dir(lit: Lighting, pos: wp.vec3):
+    """(v, R): unit vector to the viewer and the distance R to the centre of projection."""
+    to_eye = lit.eye - pos
+    eye_dist = wp.length(to_eye)
+    v = -lit.forward
+    if lit.ortho == 0:
+        v = to_eye / wp.max(eye_dist, 1.0e-20)
+    return v, eye_dist
+
+
+@wp.func
+def light_term(lit: Lighting, i: int, pos: wp.vec3, n: wp.vec3, v: wp.vec3, eye_dist: float,
+               colour: wp.vec3, kd: float, ks: float, p: float) -> wp.vec3:
+    """Light i's part of eq. (5): I_l·(Kd·C·cos θ + Ks·cos^p α)·falloff."""
+    d = lit.light_pos[i] - pos
+    dist = wp.length(d)
+    l = d / wp.max(dist, 1.0e-20)
+    m = reflection_model(n, l, v, 1.0, ks, p)          # (cos θ, Ks·cos^p α), eq. (3)
+    g = light_falloff(lit.atten, dist, eye_dist, lit.atten_k)
+    return wp.cw_mul(lit.light_rgb[i], colour * (kd * m[0]) + wp.vec3(m[1])) * g
+
+
+@wp.func
 def shade_point(pos: wp.vec3, n: wp.vec3, colour: wp.vec3, ka: float, kd: float, ks: float,
                 p: float, lit: Lighting) -> wp.vec3:
     """Eq. (4)/(5) in RGB: Ia·Ka·C + Σ_l I_l·(Kd·C·cos θ + Ks·cos^p α)·falloff.
@@ -287,43 +310,23 @@ def shade_point(pos: wp.vec3, n: wp.vec3, colour: wp.vec3, ka: float, kd: float,
     Ka and Kd take the surface colour C per channel, Ks does not (highlights have the light's
     colour); the light's I is per channel; falloff is eq. (5)'s 1/(R + k) or none.
     """
-    to_eye = lit.eye - pos
-    eye_dist = wp.length(to_eye)
-    v = -lit.forward
-    if lit.ortho == 0:
-        v = to_eye / wp.max(eye_dist, 1.0e-20)
+    v, eye_dist = view_dir(lit, pos)
     out = wp.cw_mul(lit.ambient, colour) * ka
     for i in range(lit.n_lights):
-        d = lit.light_pos[i] - pos
-        dist = wp.length(d)
-        l = d / wp.max(dist, 1.0e-20)
-        m = reflection_model(n, l, v, 1.0, ks, p)          # (cos θ, Ks·cos^p α), eq. (3)
-        g = light_falloff(lit.atten, dist, eye_dist, lit.atten_k)
-        out = out + wp.cw_mul(lit.light_rgb[i], colour * (kd * m[0]) + wp.vec3(m[1])) * g
+        out = out + light_term(lit, i, pos, n, v, eye_dist, colour, kd, ks, p)
     return out
 
 
 @wp.func
 def shade_sides(pos: wp.vec3, n: wp.vec3, colour: wp.vec3, ka: float, kd: float, ks: float,
                 p: float, lit: Lighting):
-    """shade_point for normal n and for −n (a face seen from behind), sharing the geometry:
-    at most one side of a vertex is lit by each light."""
-    to_eye = lit.eye - pos
-    eye_dist = wp.length(to_eye)
-    v = -lit.forward
-    if lit.ortho == 0:
-        v = to_eye / wp.max(eye_dist, 1.0e-20)
+    """shade_point for normal n and for −n (a face seen from behind), sharing the view."""
+    v, eye_dist = view_dir(lit, pos)
     front = wp.cw_mul(lit.ambient, colour) * ka
     back = front
     for i in range(lit.n_lights):
-        d = lit.light_pos[i] - pos
-        dist = wp.length(d)
-        l = d / wp.max(dist, 1.0e-20)
-        g = light_falloff(lit.atten, dist, eye_dist, lit.atten_k)
-        mf = reflection_model(n, l, v, 1.0, ks, p)         # (cos θ, Ks·cos^p α), eq. (3)
-        mb = reflection_model(-n, l, v, 1.0, ks, p)
-        front = front + wp.cw_mul(lit.light_rgb[i], colour * (kd * mf[0]) + wp.vec3(mf[1])) * g
-        back = back + wp.cw_mul(lit.light_rgb[i], colour * (kd * mb[0]) + wp.vec3(mb[1])) * g
+        front = front + light_term(lit, i, pos, n, v, eye_dist, colour, kd, ks, p)
+        back = back + light_term(lit, i, pos, -n, v, eye_dist, colour, kd, ks, p)
     return front, back
 
 
