@@ -9,6 +9,7 @@ radial CDF.
 
 import warp as wp
 
+from kernels.codes import CAMERA_ORTHOGRAPHIC, CAMERA_THIN_LENS, FILTER_BOX
 from kernels.structs import CameraK
 
 GAUSS_SIGMA = wp.constant(0.5)
@@ -18,7 +19,7 @@ GAUSS_RADIUS = wp.constant(1.5)
 @wp.func
 def filter_offset(kind: int, u1: float, u2: float) -> wp.vec2:
     """Offset from the pixel centre for a filter sample (box: uniform over the pixel)."""
-    if kind == 0:
+    if kind == FILTER_BOX:
         return wp.vec2(u1 - 0.5, u2 - 0.5)
     f_r = 1.0 - wp.exp(-GAUSS_RADIUS * GAUSS_RADIUS / (2.0 * GAUSS_SIGMA * GAUSS_SIGMA))
     r = GAUSS_SIGMA * wp.sqrt(-2.0 * wp.log(1.0 - u1 * f_r))
@@ -45,13 +46,13 @@ def camera_ray(cam: CameraK, px: float, py: float, lens_u: float, lens_v: float)
     """(origin, unit direction) of the ray through image position (px, py)."""
     sx = 2.0 * px / float(cam.width) - 1.0
     sy = 1.0 - 2.0 * py / float(cam.height)
-    if cam.kind == 1:
+    if cam.kind == CAMERA_ORTHOGRAPHIC:
         o = cam.eye + (sx * cam.half_height * cam.aspect) * cam.right \
             + (sy * cam.half_height) * cam.up
         return o, cam.forward
     d = wp.normalize(cam.forward + (sx * cam.tan_half_fov * cam.aspect) * cam.right
                      + (sy * cam.tan_half_fov) * cam.up)
-    if cam.kind == 2 and cam.aperture > 0.0:
+    if cam.kind == CAMERA_THIN_LENS and cam.aperture > 0.0:
         # Thin lens: every ray through the lens meets the pinhole ray on the focus plane.
         focus_pt = cam.eye + d * (cam.focus / wp.dot(d, cam.forward))
         disk = concentric_disk(lens_u, lens_v) * cam.aperture

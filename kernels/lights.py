@@ -10,10 +10,11 @@ surface with kd = ρ/π has the Lambertian radiance ρ·E/π.
 
 import warp as wp
 
+from kernels.codes import (ATTEN_EQ5, LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_RECT, LIGHT_SPHERE,
+                           LIGHT_SPOT)
 from kernels.shading import light_falloff
 from kernels.spectra import spectrum4
-from kernels.structs import (LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_RECT, LIGHT_SPHERE,
-                             LIGHT_SPOT, LightK, SceneK)
+from kernels.structs import LightK, SceneK
 
 
 @wp.func
@@ -42,7 +43,7 @@ def sample_light(sc: SceneK, L: LightK, p: wp.vec3, eye_dist: float, k: int, u1:
     S = spectrum4(sc.spectra, L.spectrum, lam) * L.scale
     if L.kind == LIGHT_DIRECTIONAL:
         f = float(1.0)  # no distance to the sun; eq. (5) still divides by R + k
-        if sc.atten_mode == 2:
+        if sc.atten_mode == ATTEN_EQ5:
             f = light_falloff(sc.atten_mode, 0.0, eye_dist, sc.eq5_k)
         return -L.direction, 1.0e30, S * f
     if L.kind == LIGHT_POINT or L.kind == LIGHT_SPOT:

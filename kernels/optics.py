@@ -8,9 +8,7 @@ reflection as ``ok = False`` instead of producing a NaN (pbrt-v4's Refract).
 
 import warp as wp
 
-IOR_CONSTANT = wp.constant(0)
-IOR_CAUCHY = wp.constant(1)
-IOR_SELLMEIER = wp.constant(2)
+from kernels.codes import IOR_CAUCHY, IOR_CONSTANT
 
 
 @wp.func

@@ -4,9 +4,53 @@ Every random number is a pure function of its coordinates, so a render is the sa
 the tiling, the number of threads or the device. Pixel positions use the R2 rank-1 lattice
 (Roberts 2018) in 32-bit fixed point, rotated per pixel (Cranley–Patterson), which stratifies
 any sample count; wavelengths are stratified in an order permuted independently of it.
+
+The table of dimensions
+-----------------------
+Every random number a kernel draws is named here; two uses never share coordinates.
+
+================  ===========================================  ===============================
+stream            coordinates                                  hash input
+================  ===========================================  ===============================
+camera            lens u, lens v, wavelength jitter            ``rand01(seed, pixel, s, 4|5|6)``
+pixel constants   lattice rotations x, y; wavelength order     ``hash4(seed, pixel, 7, 1|2|3)``
+photon emission   light pick, position/direction (4), λ jitter ``rand01(seed, k, 1, 0..5)``
+photon bounce     event choice, roulette at bounce ``depth``   ``rand01(seed, k, 2 + depth, 0|1)``
+STREAM_LIGHT      direct light: (branch, light i, sample j, a)  ``event_rand(..., i·2048 + 2j + a)``
+STREAM_LOBE       a sampled lobe (frosted glass): (branch, a)   ``event_rand(..., a)``
+STREAM_BSDF       path tracing: BSDF sample at a bounce         ``event_rand(..., a)``
+STREAM_RR         path tracing: Russian roulette at a bounce    ``event_rand(..., 0)``
+================  ===========================================  ===============================
+
+``s`` is the camera sample, ``k`` the photon index, ``a`` an axis (0, 1, ...). The camera
+and photon rows keep four hash inputs; the event streams hash five,
+``(seed, pixel, sample, stream·2²⁴ + branch, index)``, where ``branch`` counts the rays of a
+camera sample (the Whitted stack's pops, or a path's bounces) up to 2²⁴, and ``index`` packs
+a light (up to 2¹⁹ of them), one of its at most 1024 samples and an axis. The packing is
+one-to-one over those ranges (:func:`event_dims`, tested), so any light count a scene can
+hold and any depth get their own numbers.
 """
 
 import warp as wp
+
+# Event streams (the STREAM_* rows of the table)
+STREAM_LIGHT = 1
+STREAM_LOBE = 2
+STREAM_BSDF = 3
+STREAM_RR = 4
+
+CAMERA_LENS_U = 4
+CAMERA_LENS_V = 5
+CAMERA_WAVELENGTH = 6
+PIXEL_SLOT = 7              # the sample slot of the per-pixel constants
+PIXEL_ROT_X = 1
+PIXEL_ROT_Y = 2
+PIXEL_ROT_LAMBDA = 3
+PHOTON_EMIT = 1             # the sample slot of a photon's emission; bounce d uses 2 + d
+PHOTON_BOUNCE = 2
+
+BRANCH_BITS = 24
+LIGHT_SAMPLE_STRIDE = 2048  # index = light·2048 + 2·sample + axis (samples <= 1024)
 
 R2_A1 = wp.constant(wp.uint32(3242174889))   # 0.7548776662 · 2^32 (plastic number)
 R2_A2 = wp.constant(wp.uint32(2447445413))   # 0.5698402910 · 2^32
@@ -38,6 +82,28 @@ def u32_to_unit(h: wp.uint32) -> float:
 @wp.func
 def rand01(seed: int, pixel: int, sample: int, dim: int) -> float:
     return u32_to_unit(hash4(seed, pixel, sample, dim))
+
+
+@wp.func
+def event_dims(stream: int, branch: int, index: int) -> wp.vec2i:
+    """The two hash inputs of an event-stream number (see the table above)."""
+    return wp.vec2i(stream * (1 << BRANCH_BITS) + branch, index)
+
+
+@wp.func
+def event_rand(seed: int, pixel: int, sample: int, stream: int, branch: int,
+               index: int) -> float:
+    """A number of one of the STREAM_* rows: five coordinates, hashed like :func:`hash4`."""
+    dims = event_dims(stream, branch, index)
+    h = pcg(wp.uint32(seed) + pcg(wp.uint32(pixel) + pcg(wp.uint32(sample) + pcg(
+        wp.uint32(dims[0]) + pcg(wp.uint32(dims[1]))))))
+    return u32_to_unit(h)
+
+
+@wp.func
+def light_index(light: int, k: int, axis: int) -> int:
+    """The STREAM_LIGHT index of axis ``axis`` of sample ``k`` of light ``light``."""
+    return light * LIGHT_SAMPLE_STRIDE + 2 * k + axis
 
 
 @wp.func

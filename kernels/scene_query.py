@@ -8,10 +8,10 @@ from kernels.geometry import (MISS, SurfHit, hit_box, hit_lens, hit_plane, hit_p
                               make_hit, no_hit, sphere_roots, sphere_uv)
 from kernels.optics import fresnel_conductor, ior_at
 from kernels.spectra import spectrum4, spectrum_at
-from kernels.structs import (SHAPE_BOX, SHAPE_LENS, SHAPE_PLANE, SHAPE_PRISM, SHAPE_SPHERE,
-                             TEX_CHECKER, TEX_IMAGE, MaterialK, SceneK, ShapeK)
+from kernels.codes import (FACE_CLOSED, FACE_SMOOTH, MAX_MEDIA, SHAPE_BOX, SHAPE_LENS,
+                           SHAPE_PLANE, SHAPE_PRISM, SHAPE_SPHERE, TEX_CHECKER, TEX_IMAGE)
+from kernels.structs import MaterialK, SceneK, ShapeK
 
-MAX_MEDIA = wp.constant(4)
 MAX_SHADOW_CROSSINGS = wp.constant(16)
 
 
@@ -101,13 +101,13 @@ def mesh_hit(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float, best: Hit) -> Hit:
     h.p = o + t * d
     h.ng = wp.normalize(wp.vec3(q.normal))
     h.ns = h.ng
-    if (sc.face_flags[f] & 1) != 0:
+    if (sc.face_flags[f] & FACE_SMOOTH) != 0:
         ns = u * sc.mesh_vn[i0] + v * sc.mesh_vn[i1] + w * sc.mesh_vn[i2]
         if wp.length(ns) > 0.0:
             h.ns = wp.normalize(ns)
     h.uv = u * sc.mesh_uv[i0] + v * sc.mesh_uv[i1] + w * sc.mesh_uv[i2]
     h.material = sc.face_mat[f]
-    h.closed = (sc.face_flags[f] >> 1) & 1
+    h.closed = int((sc.face_flags[f] & FACE_CLOSED) != 0)
     h.light = -1
     return h
 

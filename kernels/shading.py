@@ -11,9 +11,7 @@ the rasterizer per RGB channel): Ka and Kd carry the surface colour, Ks does not
 
 import warp as wp
 
-ATTEN_NONE = wp.constant(0)
-ATTEN_INVERSE_SQUARE = wp.constant(1)
-ATTEN_EQ5 = wp.constant(2)
+from kernels.codes import ATTEN_EQ5, ATTEN_INVERSE_SQUARE
 
 
 @wp.func

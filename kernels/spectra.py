@@ -8,10 +8,21 @@ companions evenly rotated in the sampling domain (Wilkie et al. 2014).
 
 import warp as wp
 
+from kernels.codes import N_HERO
+
 LAMBDA_MIN = wp.constant(360.0)
 LAMBDA_MAX = wp.constant(830.0)
 N_LAMBDA = wp.constant(471)
-N_HERO = wp.constant(4)
+
+
+@wp.struct
+class Wavelengths:
+    """The wavelengths one camera sample or photon carries: the hero first, then the
+    companions; their sampling densities; and whether the companions were dropped."""
+
+    lam: wp.vec4         # nm
+    pdf: wp.vec4         # per nm, of each wavelength as it was drawn
+    terminated: int      # 1 after a dispersive refraction: only the hero carries weight
 
 
 @wp.func
@@ -68,13 +79,55 @@ def sample_wavelengths(u: float) -> wp.vec4:
 
 
 @wp.func
-def radiance_to_xyz(cmf: wp.array(dtype=wp.vec3), lam: wp.vec4, L: wp.vec4,
+def sample_visible(u: float) -> Wavelengths:
+    """A camera sample's wavelengths, drawn from :func:`visible_pdf` (hero from u)."""
+    lam = sample_wavelengths(u)
+    pdf = wp.vec4(0.0)
+    for i in range(N_HERO):
+        pdf[i] = visible_pdf(lam[i])
+    wl = Wavelengths()
+    wl.lam = lam
+    wl.pdf = pdf
+    wl.terminated = 0
+    return wl
+
+
+@wp.func
+def single_wavelength(lam_nm: float) -> Wavelengths:
+    """One wavelength in every slot (the optics bench's rays): n(λ) is the same in all four,
+    so no interface is dispersive for it and nothing is ever terminated."""
+    wl = Wavelengths()
+    wl.lam = wp.vec4(lam_nm)
+    wl.pdf = wp.vec4(1.0)
+    wl.terminated = 0
+    return wl
+
+
+@wp.func
+def with_terminated(wl: Wavelengths, terminated: int) -> Wavelengths:
+    """``wl`` with the companions' state set (a Whitted branch keeps its own)."""
+    out = Wavelengths()
+    out.lam = wl.lam
+    out.pdf = wl.pdf
+    out.terminated = terminated
+    return out
+
+
+@wp.func
+def terminate_secondary(w: wp.vec4) -> wp.vec4:
+    """Drop the companions, the hero keeps N_HERO times its weight (pbrt-v4's
+    TerminateSecondary, with the 1/N of the estimate folded into the weight)."""
+    return wp.vec4(float(N_HERO) * w[0], 0.0, 0.0, 0.0)
+
+
+@wp.func
+def radiance_to_xyz(cmf: wp.array(dtype=wp.vec3), wl: Wavelengths, L: wp.vec4,
                     cmf_norm: float) -> wp.vec3:
     """Monte Carlo estimate of ∫ L(λ)·cmf(λ) dλ / ∫ȳ from the four wavelengths."""
     xyz = wp.vec3(0.0)
     for i in range(N_HERO):
         if L[i] != 0.0:
-            p = visible_pdf(lam[i])
+            p = wl.pdf[i]
             if p > 0.0:
-                xyz += cmf_at(cmf, lam[i]) * (L[i] / (p * float(N_HERO)))
+                xyz += cmf_at(cmf, wl.lam[i]) * (L[i] / (p * float(N_HERO)))
     return xyz / cmf_norm

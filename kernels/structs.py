@@ -3,34 +3,10 @@
 Direction convention (stated once, here): a ray travels along ``d``; at a hit, ``wo = −d``
 points back to where the ray came from, light directions ``l`` point from the surface to the
 light. Normals stored in shapes are outward; the integrator orients them to the incident side.
+The integer fields (kinds, modes) hold the codes of :mod:`kernels.codes`.
 """
 
 import warp as wp
-
-# Shape kinds
-SHAPE_SPHERE = wp.constant(0)
-SHAPE_PLANE = wp.constant(1)
-SHAPE_BOX = wp.constant(2)
-SHAPE_PRISM = wp.constant(3)
-SHAPE_LENS = wp.constant(4)
-
-# Light kinds
-LIGHT_POINT = wp.constant(0)
-LIGHT_SPOT = wp.constant(1)
-LIGHT_DIRECTIONAL = wp.constant(2)
-LIGHT_RECT = wp.constant(3)
-LIGHT_SPHERE = wp.constant(4)
-LIGHT_BEAM = wp.constant(5)
-
-# Texture kinds
-TEX_NONE = wp.constant(0)
-TEX_CHECKER = wp.constant(1)
-TEX_IMAGE = wp.constant(2)
-
-# Background kinds
-BG_BLACK = wp.constant(0)
-BG_CONSTANT = wp.constant(1)
-BG_IMAGE = wp.constant(2)
 
 
 @wp.struct
@@ -46,7 +22,7 @@ class MaterialK:
     absorb: int          # absorption coefficient per metre, −1 = none
     emit: int            # emission spectrum row, −1 = none
     emit_scale: float
-    ior_kind: int
+    ior_kind: int        # IOR_*
     ior_a: wp.vec3
     ior_b: wp.vec3
     fresnel: int
@@ -55,7 +31,7 @@ class MaterialK:
     retro: float
     retro_p: float
     frost: float
-    tex_kind: int
+    tex_kind: int        # TEX_*
     tex_scale: float
     tex_a: int
     tex_b: int
@@ -66,7 +42,7 @@ class MaterialK:
 
 @wp.struct
 class ShapeK:
-    kind: int
+    kind: int            # SHAPE_*
     material: int
     closed: int          # 1: a solid whose inside is a medium
     light: int           # index of the light this shape is the surface of, −1 otherwise
@@ -80,7 +56,7 @@ class ShapeK:
 
 @wp.struct
 class LightK:
-    kind: int
+    kind: int            # LIGHT_*
     spectrum: int
     scale: float         # W/sr (point, spot), W/m² (directional), radiance (area), W (beam)
     position: wp.vec3
@@ -91,12 +67,12 @@ class LightK:
     cos_outer: float
     cos_inner: float
     samples: int
-    shape: int           # beams: 0 round (radius), 1 slit (u = width vector, v = height vector)
+    shape: int           # beams: BEAM_ROUND (radius), BEAM_SLIT (u = width, v = height vector)
 
 
 @wp.struct
 class CameraK:
-    kind: int            # 0 perspective, 1 orthographic, 2 thin lens
+    kind: int            # CAMERA_*
     eye: wp.vec3
     forward: wp.vec3
     right: wp.vec3
@@ -108,7 +84,7 @@ class CameraK:
     focus: float
     width: int
     height: int
-    filter: int          # 0 box, 1 gaussian
+    filter: int          # FILTER_*
 
 
 @wp.struct
@@ -127,7 +103,7 @@ class SceneK:
     mesh_uv: wp.array(dtype=wp.vec2)
     mesh_idx: wp.array(dtype=int)
     face_mat: wp.array(dtype=int)
-    face_flags: wp.array(dtype=int)   # bit 0 smooth normals, bit 1 closed solid
+    face_flags: wp.array(dtype=int)   # FACE_SMOOTH | FACE_CLOSED
     tex_rgb: wp.array(dtype=wp.vec3)  # all image texels, linear sRGB
     tex_info: wp.array(dtype=wp.vec3i)  # (width, height, offset) per image
     basis_r: int                       # Mallett–Yuksel 2019 basis rows
@@ -138,12 +114,12 @@ class SceneK:
     min_contrib: float
     fresnel_split: int
     shadow_transparent: int
-    atten_mode: int
+    atten_mode: int                    # ATTEN_*
     eq5_k: float
     ambient: float
     ambient_spec: int
     dispersion: int
-    bg_kind: int
+    bg_kind: int                       # BG_*
     bg_spec: int
     bg_scale: float
     bg_image: int

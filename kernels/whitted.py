@@ -17,17 +17,19 @@ weight multiplied by 4 (pbrt-v4's TerminateSecondary); reflected branches keep a
 import warp as wp
 
 from kernels.camera import camera_ray, filter_offset
+from kernels.codes import BG_CONSTANT, BG_IMAGE, CAMERA_THIN_LENS, LIGHT_RECT, LIGHT_SPHERE
+from kernels.interface import surface_event
 from kernels.lights import light_samples, sample_light
-from kernels.optics import fresnel4, is_dispersive, reflect_dir, refract_dir
-from kernels.rng import R2_A1, R2_A2, hash4, lattice1, rand01, stratified1
+from kernels.rng import (CAMERA_LENS_U, CAMERA_LENS_V, CAMERA_WAVELENGTH, PIXEL_ROT_LAMBDA,
+                         PIXEL_ROT_X, PIXEL_ROT_Y, PIXEL_SLOT, R2_A1, R2_A2, STREAM_LIGHT,
+                         event_rand, hash4, lattice1, light_index, rand01, stratified1)
 from kernels.scene_query import (absorption4, image_rgb, incident_normals, intersect_scene,
-                                 material_ior4, max4, media_beyond, medium_top,
-                                 mirror_reflectance4, offset_point, rgb_spectrum,
+                                 max4, medium_top, offset_point, rgb_spectrum,
                                  shadow_transmittance, surface_colour)
 from kernels.shading import reflection_model, retro_cos_p
-from kernels.spectra import N_HERO, radiance_to_xyz, sample_wavelengths, spectrum4
-from kernels.structs import (BG_CONSTANT, BG_IMAGE, LIGHT_RECT, LIGHT_SPHERE, CameraK,
-                             MaterialK, SceneK)
+from kernels.spectra import (Wavelengths, radiance_to_xyz, sample_visible, spectrum4,
+                             terminate_secondary, with_terminated)
+from kernels.structs import CameraK, MaterialK, SceneK
 
 # No gradients are taken of a render: skip the adjoint kernels (shorter compiles).
 wp.set_module_options({"enable_backward": False})
@@ -68,9 +70,10 @@ def local_shading(sc: SceneK, m: MaterialK, p: wp.vec3, ng: wp.vec3, ns: wp.vec3
             u1 = float(0.5)
             u2 = float(0.5)
             if light.kind == LIGHT_RECT or light.kind == LIGHT_SPHERE:  # only these sample
-                dim = branch * 65536 + li * 2048 + 2 * k
-                u1 = rand01(sc.seed, pixel, sample, dim)
-                u2 = rand01(sc.seed, pixel, sample, dim + 1)
+                u1 = event_rand(sc.seed, pixel, sample, STREAM_LIGHT, branch,
+                                light_index(li, k, 0))
+                u2 = event_rand(sc.seed, pixel, sample, STREAM_LIGHT, branch,
+                                light_index(li, k, 1))
             l, dist, I = sample_light(sc, light, p, eye_dist, k, u1, u2, lam)
             if max4(I) <= 0.0 or wp.dot(l, ng) <= 0.0:
                 continue
@@ -82,22 +85,6 @@ def local_shading(sc: SceneK, m: MaterialK, p: wp.vec3, ng: wp.vec3, ns: wp.vec3
             spec = rm[1] + m.retro * retro_cos_p(l, v, m.retro_p)
             L += wp.cw_mul(I, C * rm[0] + wp.vec4(spec)) * T
     return L, rays
-
-
-@wp.func
-def frost_lobe(t: wp.vec3, frost: float, u1: float, u2: float) -> wp.vec3:
-    """Diffuse (frosted, milky) refraction: a cosine-power lobe around the ideal direction
-    t with exponent 2/frost² (frost ≈ the lobe's angular width in radians)."""
-    e = 2.0 / (frost * frost)
-    cos_t = wp.pow(u1, 1.0 / (e + 1.0))
-    sin_t = wp.sqrt(wp.max(0.0, 1.0 - cos_t * cos_t))
-    phi = 2.0 * wp.pi * u2
-    a = wp.vec3(1.0, 0.0, 0.0)
-    if wp.abs(t[0]) > 0.9:
-        a = wp.vec3(0.0, 1.0, 0.0)
-    b1 = wp.normalize(wp.cross(t, a))
-    b2 = wp.cross(t, b1)
-    return wp.normalize(t * cos_t + b1 * (sin_t * wp.cos(phi)) + b2 * (sin_t * wp.sin(phi)))
 
 
 @wp.func
@@ -119,7 +106,7 @@ def push_branch(n: int, so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3)
 
 
 @wp.func
-def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int,
+def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, wl: Wavelengths, pixel: int,
                   sample: int, so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3),
                   st: wp.array(dtype=wp.vec4), smed: wp.array(dtype=wp.vec4i),
                   sint: wp.array(dtype=wp.vec3i), slen: wp.array(dtype=float)):
@@ -127,8 +114,11 @@ def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int
 
     The branch stack (origin, direction, throughput, media, (depth, media count, hero only),
     path length from the eye for eq. (5)) is a set of local arrays the caller allocates once
-    per thread: zeroing them for every sample would cost more than the rays.
+    per thread: zeroing them for every sample would cost more than the rays. What a surface
+    does is :func:`kernels.interface.surface_event`; this loop adds the local terms of
+    eq. (11) and pushes the branches it returns (mirror, Fresnel reflection, transmission).
     """
+    lam = wl.lam
     so[0] = o0
     sd[0] = d0
     st[0] = wp.vec4(1.0)
@@ -168,51 +158,20 @@ def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, lam: wp.vec4, pixel: int
         rays += lr
         if depth >= sc.max_depth:
             continue
-        cos_i = wp.clamp(wp.dot(v, ns), 0.0, 1.0)
-        p_out = offset_point(hit.p, ng, sc.ray_eps)
-        r_dir = reflect_dir(d, ns)
-        if wp.dot(r_dir, ng) <= 0.0:
-            r_dir = reflect_dir(d, ng)
-        if m.kr > 0.0:
-            w = wp.cw_mul(thr, mirror_reflectance4(sc, m, cos_i, material_ior4(sc, cur, lam), lam))
-            n = push_branch(n, so, sd, st, smed, sint, slen, p_out, r_dir, w, media,
-                            wp.vec3i(depth + 1, mc, single), plen, sc.min_contrib)
-        if m.kt <= 0.0:
-            continue
-        # Media on both sides; a thin (open) surface changes no medium and bends nothing.
-        n_i = material_ior4(sc, cur, lam)
-        n_t, media_t, mc_t = media_beyond(sc, hit, front, media, mc, lam)
-        eta = wp.cw_div(n_t, n_i)
-        R = wp.vec4(0.0)
-        fres = sc.fresnel_split != 0 and m.fresnel != 0
-        if fres:
-            R = fresnel4(cos_i, eta)
-            n = push_branch(n, so, sd, st, smed, sint, slen, p_out, r_dir,
-                            wp.cw_mul(thr, R) * m.kt, media, wp.vec3i(depth + 1, mc, single),
-                            plen, sc.min_contrib)
-        thr_t = thr
+        ev = surface_event(sc, hit, d, media, mc, with_terminated(wl, single), thr, sc.seed,
+                           pixel, sample, branch, 1)
+        # Zero weights are never pushed, so an opaque surface adds its mirror at most.
+        n = push_branch(n, so, sd, st, smed, sint, slen, ev.r_o, ev.r_d, ev.w_mirror, media,
+                        wp.vec3i(depth + 1, mc, single), plen, sc.min_contrib)
+        n = push_branch(n, so, sd, st, smed, sint, slen, ev.r_o, ev.r_d, ev.w_fresnel, media,
+                        wp.vec3i(depth + 1, mc, single), plen, sc.min_contrib)
+        w_t = ev.w_trans
         single_t = single
-        if single == 0 and is_dispersive(eta) != 0:
-            thr_t = wp.vec4(float(N_HERO) * thr[0], 0.0, 0.0, 0.0)
+        if ev.terminates != 0:
+            w_t = terminate_secondary(w_t)
             single_t = 1
-        w_t = wp.cw_mul(thr_t, wp.vec4(1.0) - R) * m.kt
-        ok, t_dir = refract_dir(d, ns, eta[0])
-        p_t = offset_point(hit.p, -ng, sc.ray_eps)
-        if not ok:
-            if fres:
-                continue  # TIR: the reflected branch above already carries weight R = 1
-            t_dir = r_dir
-            p_t = p_out
-            media_t = media
-            mc_t = mc
-        elif m.frost > 0.0:
-            u1 = rand01(sc.seed, pixel, sample, branch * 65536 + 60000)
-            u2 = rand01(sc.seed, pixel, sample, branch * 65536 + 60001)
-            t2 = frost_lobe(t_dir, m.frost, u1, u2)
-            if wp.dot(t2, ng) < 0.0:
-                t_dir = t2
-        n = push_branch(n, so, sd, st, smed, sint, slen, p_t, t_dir, w_t, media_t,
-                        wp.vec3i(depth + 1, mc_t, single_t), plen, sc.min_contrib)
+        n = push_branch(n, so, sd, st, smed, sint, slen, ev.t_o, ev.t_d, w_t, ev.t_media,
+                        wp.vec3i(depth + 1, ev.t_count, single_t), plen, sc.min_contrib)
     return L, rays
 
 
@@ -232,9 +191,9 @@ def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: 
     if px >= cam.width or py >= cam.height:
         return
     pixel = py * cam.width + px
-    rot1 = hash4(sc.seed, pixel, 7, 1)
-    rot2 = hash4(sc.seed, pixel, 7, 2)
-    rotl = hash4(sc.seed, pixel, 7, 3)
+    rot1 = hash4(sc.seed, pixel, PIXEL_SLOT, PIXEL_ROT_X)
+    rot2 = hash4(sc.seed, pixel, PIXEL_SLOT, PIXEL_ROT_Y)
+    rotl = hash4(sc.seed, pixel, PIXEL_SLOT, PIXEL_ROT_LAMBDA)
     acc = wp.vec3(0.0)
     rays = int(0)
     so = wp.zeros(shape=STACK, dtype=wp.vec3)
@@ -245,16 +204,17 @@ def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: 
     slen = wp.zeros(shape=STACK, dtype=float)
     for s in range(s0, s1):
         off = filter_offset(cam.filter, lattice1(s, rot1, R2_A1), lattice1(s, rot2, R2_A2))
-        lam = sample_wavelengths(stratified1(s, spp, rotl, rand01(sc.seed, pixel, s, 6)))
+        wl = sample_visible(stratified1(s, spp, rotl,
+                                        rand01(sc.seed, pixel, s, CAMERA_WAVELENGTH)))
         lens_u = float(0.5)
         lens_v = float(0.5)
-        if cam.kind == 2:
-            lens_u = rand01(sc.seed, pixel, s, 4)
-            lens_v = rand01(sc.seed, pixel, s, 5)
+        if cam.kind == CAMERA_THIN_LENS:
+            lens_u = rand01(sc.seed, pixel, s, CAMERA_LENS_U)
+            lens_v = rand01(sc.seed, pixel, s, CAMERA_LENS_V)
         o, d = camera_ray(cam, float(px) + 0.5 + off[0], float(py) + 0.5 + off[1], lens_u,
                           lens_v)
-        L, r = trace_whitted(sc, o, d, lam, pixel, s, so, sd, st, smed, sint, slen)
-        acc += radiance_to_xyz(sc.cmf, lam, L, sc.cmf_norm)
+        L, r = trace_whitted(sc, o, d, wl, pixel, s, so, sd, st, smed, sint, slen)
+        acc += radiance_to_xyz(sc.cmf, wl, L, sc.cmf_norm)
         rays += r
     out_xyz[tid] = acc
     out_rays[tid] = rays

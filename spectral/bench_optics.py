@@ -71,7 +71,8 @@ BRANCHES = ("refract", "reflect", "tree")
 #: the renderer's own ``pack_scene`` value.
 RAY_EPS = {"float32": 1.0e-5, "float64": 1.0e-10}
 
-_KERNEL_MODULES = ("structs", "spectra", "optics", "geometry", "scene_query", "path")
+_KERNEL_MODULES = ("codes", "structs", "rng", "spectra", "optics", "geometry", "scene_query",
+                   "interface", "single_ray")
 _F64_PACKAGE = "_spectral_f64"
 
 # --------------------------------------------------------------------------- float64 twin
@@ -171,8 +172,9 @@ _F64_LOCK = threading.Lock()
 def _float64_modules():
     """Generate (once per process) and import the float64 twins; returns (path, pack)."""
     with _F64_LOCK:
-        if f"{_F64_PACKAGE}.path" in sys.modules:
-            return sys.modules[f"{_F64_PACKAGE}.path"], sys.modules[f"{_F64_PACKAGE}.pack"]
+        if f"{_F64_PACKAGE}.single_ray" in sys.modules:
+            return (sys.modules[f"{_F64_PACKAGE}.single_ray"],
+                    sys.modules[f"{_F64_PACKAGE}.pack"])
         from spectral._warp import wp
         import kernels
         import spectral.pack
@@ -199,16 +201,16 @@ def _float64_modules():
         module = importlib.util.module_from_spec(spec)
         sys.modules[_F64_PACKAGE] = module
         spec.loader.exec_module(module)
-        return (importlib.import_module(f"{_F64_PACKAGE}.path"),
+        return (importlib.import_module(f"{_F64_PACKAGE}.single_ray"),
                 importlib.import_module(f"{_F64_PACKAGE}.pack"))
 
 
 def _modules(precision: str):
     if precision == "float32":
-        import kernels.path
+        import kernels.single_ray
         import spectral.pack
 
-        return kernels.path, spectral.pack
+        return kernels.single_ray, spectral.pack
     return _float64_modules()
 
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from spectral._warp import wp
 
+from kernels import codes as C
 from kernels import structs as K
 from spectral import spectrum as S
 from spectral.camera import camera_frame
@@ -193,15 +194,15 @@ class _Packer:
             m.cond_n = self.spectra.add(n, ("cond_n", mat.conductor))
             m.cond_k = self.spectra.add(k, ("cond_k", mat.conductor))
         m.retro, m.retro_p, m.frost = mat.retro, mat.retro_p, mat.frost
-        m.tex_kind, m.tex_scale, m.tex_a, m.tex_b, m.tex_image = K.TEX_NONE, 1.0, -1, -1, 0
+        m.tex_kind, m.tex_scale, m.tex_a, m.tex_b, m.tex_image = C.TEX_NONE, 1.0, -1, -1, 0
         m.tex_su = m.tex_sv = 1.0
         tex = mat.texture
         if tex is not None and tex.type == "checker":
-            m.tex_kind, m.tex_scale = K.TEX_CHECKER, tex.scale_m
+            m.tex_kind, m.tex_scale = C.TEX_CHECKER, tex.scale_m
             m.tex_a = self.spectrum_row(tex.colour_a, "reflectance")
             m.tex_b = self.spectrum_row(tex.colour_b, "reflectance")
         elif isinstance(tex, ImageTexture):
-            m.tex_kind = K.TEX_IMAGE
+            m.tex_kind = C.TEX_IMAGE
             m.tex_image = self.image(tex.file, f"materials.{name}.texture.file")
             m.tex_su, m.tex_sv = tex.scale
         self.materials.append(m)
@@ -238,10 +239,10 @@ class _Packer:
 
         s.rot, s.scale = _mat33(rot), scale
         if isinstance(obj, Sphere):
-            s.kind, s.center = K.SHAPE_SPHERE, _vec3(xf(obj.center))
+            s.kind, s.center = C.SHAPE_SPHERE, _vec3(xf(obj.center))
             s.a = wp.vec3(obj.radius, 0.0, 0.0)
         elif isinstance(obj, Plane):
-            s.kind, s.closed, s.scale = K.SHAPE_PLANE, 0, 1.0
+            s.kind, s.closed, s.scale = C.SHAPE_PLANE, 0, 1.0
             s.center = _vec3(xf(obj.point))
             u = None if obj.u_axis is None else rot @ np.asarray(obj.u_axis, float)
             try:
@@ -254,14 +255,14 @@ class _Packer:
                                                           obj.size[1] / 2 * scale)
             s.a = wp.vec3(hx, hz, 0.0 if obj.radius is None else obj.radius * scale)
         elif isinstance(obj, Box):
-            s.kind, s.center = K.SHAPE_BOX, _vec3(xf(obj.center))
+            s.kind, s.center = C.SHAPE_BOX, _vec3(xf(obj.center))
             s.a = _vec3(np.asarray(obj.size) / 2)
         elif isinstance(obj, Prism):
-            s.kind, s.center = K.SHAPE_PRISM, _vec3(xf(obj.base_center))
+            s.kind, s.center = C.SHAPE_PRISM, _vec3(xf(obj.base_center))
             height = obj.side / 2 / math.tan(math.radians(obj.apex_deg) / 2)
             s.a = wp.vec3(obj.side, height, obj.length)
         elif isinstance(obj, Lens):
-            s.kind, s.center = K.SHAPE_LENS, _vec3(xf(obj.center))
+            s.kind, s.center = C.SHAPE_LENS, _vec3(xf(obj.center))
             s.rot = _mat33(rot @ _frame_from_axis(np.asarray(obj.axis, float)))
             r1 = obj.r1 if math.isfinite(obj.r1) else 0.0
             r2 = obj.r2 if math.isfinite(obj.r2) else 0.0
@@ -278,12 +279,12 @@ class _Packer:
         if light.shape == "rect":
             u, v = np.asarray(light.u, float), np.asarray(light.v, float)
             n = np.cross(u, v)
-            s.kind, s.closed = K.SHAPE_PLANE, 0
+            s.kind, s.closed = C.SHAPE_PLANE, 0
             s.center = _vec3(np.asarray(light.corner, float) + (u + v) / 2)
             s.rot = _mat33(_frame_from_normal(n, u))
             s.a = wp.vec3(np.linalg.norm(u) / 2, np.linalg.norm(v) / 2, 0.0)
         else:
-            s.kind, s.closed = K.SHAPE_SPHERE, 0
+            s.kind, s.closed = C.SHAPE_SPHERE, 0
             s.center, s.rot = _vec3(light.center), _mat33(np.eye(3))
             s.a = wp.vec3(light.radius, 0.0, 0.0)
         return s
@@ -293,29 +294,29 @@ class _Packer:
         L = K.LightK()
         L.spectrum = self.spectrum_row(light.spectrum, "light")
         L.position = L.direction = L.u = L.v = wp.vec3(0.0)
-        L.radius, L.cos_outer, L.cos_inner, L.samples, L.shape = 0.0, -1.0, -1.0, 1, 0
+        L.radius, L.cos_outer, L.cos_inner, L.samples, L.shape = 0.0, -1.0, -1.0, 1, C.BEAM_ROUND
         if isinstance(light, PointLight):
-            L.kind, L.scale, L.position = K.LIGHT_POINT, light.intensity, _vec3(light.position)
+            L.kind, L.scale, L.position = C.LIGHT_POINT, light.intensity, _vec3(light.position)
         elif isinstance(light, SpotLight):
-            L.kind, L.scale, L.position = K.LIGHT_SPOT, light.intensity, _vec3(light.position)
+            L.kind, L.scale, L.position = C.LIGHT_SPOT, light.intensity, _vec3(light.position)
             d = np.asarray(light.direction, float)
             L.direction = _vec3(d / np.linalg.norm(d))
             L.cos_outer = math.cos(math.radians(light.cone_deg))
             L.cos_inner = math.cos(math.radians(max(light.cone_deg - light.falloff_deg, 0.0)))
         elif isinstance(light, DirectionalLight):
             d = np.asarray(light.direction, float)
-            L.kind, L.scale, L.direction = (K.LIGHT_DIRECTIONAL, light.irradiance,
+            L.kind, L.scale, L.direction = (C.LIGHT_DIRECTIONAL, light.irradiance,
                                             _vec3(d / np.linalg.norm(d)))
         elif isinstance(light, AreaLight):
             L.scale, L.samples = light.radiance, light.samples
             if light.shape == "rect":
-                L.kind, L.position = K.LIGHT_RECT, _vec3(light.corner)
+                L.kind, L.position = C.LIGHT_RECT, _vec3(light.corner)
                 L.u, L.v = _vec3(light.u), _vec3(light.v)
             else:
-                L.kind, L.position, L.radius = K.LIGHT_SPHERE, _vec3(light.center), light.radius
+                L.kind, L.position, L.radius = C.LIGHT_SPHERE, _vec3(light.center), light.radius
         elif isinstance(light, BeamLight):
             d = np.asarray(light.direction, float)
-            L.kind, L.scale, L.position = K.LIGHT_BEAM, light.power, _vec3(light.origin)
+            L.kind, L.scale, L.position = C.LIGHT_BEAM, light.power, _vec3(light.origin)
             d = d / np.linalg.norm(d)
             L.direction, L.radius = _vec3(d), light.radius
             if light.shape == "slit":
@@ -324,7 +325,7 @@ class _Packer:
                     raise SceneError("up is parallel to the beam direction",
                                      source=self.loaded.source, field=f"lights[{index}].up")
                 right /= np.linalg.norm(right)
-                L.shape = 1
+                L.shape = C.BEAM_SLIT
                 L.u = _vec3(right * light.width)
                 L.v = _vec3(np.cross(right, d) * light.height)
         return L
@@ -441,7 +442,8 @@ def _pack_meshes(pk: _Packer, sc, device: str, keep: list) -> int:
         uvs.append(mesh.uvs if mesh.uvs is not None else np.zeros((len(v), 2)))
         mat = pk.material_of(obj, i)
         fmat.append(np.full(len(f), mat))
-        fflags.append(np.full(len(f), int(obj.smooth) | (2 * int(_closed_mesh(f)))))
+        fflags.append(np.full(len(f), C.FACE_SMOOTH * int(obj.smooth)
+                             | C.FACE_CLOSED * int(_closed_mesh(f))))
         base += len(v)
     if not verts:
         sc.has_mesh, sc.mesh = 0, wp.uint64(0)
@@ -492,11 +494,11 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
     sc.d65 = pk.spectra.add(S.d65().values, ("light", "D65"))
     sc.ambient, sc.ambient_spec = r.ambient, pk.spectrum_row(r.ambient_spectrum, "light")
     bg = r.background
-    sc.bg_kind, sc.bg_spec, sc.bg_scale, sc.bg_image = K.BG_BLACK, -1, bg.radiance, 0
+    sc.bg_kind, sc.bg_spec, sc.bg_scale, sc.bg_image = C.BG_BLACK, -1, bg.radiance, 0
     if bg.type == "constant":
-        sc.bg_kind, sc.bg_spec = K.BG_CONSTANT, pk.spectrum_row(bg.spectrum, "light")
+        sc.bg_kind, sc.bg_spec = C.BG_CONSTANT, pk.spectrum_row(bg.spectrum, "light")
     elif bg.type == "image":
-        sc.bg_kind, sc.bg_image = K.BG_IMAGE, pk.image(bg.file, "render.background.file")
+        sc.bg_kind, sc.bg_image = C.BG_IMAGE, pk.image(bg.file, "render.background.file")
 
     cdfs, pick = light_sampling_tables(pk.spectra.rows, lights, list(model.lights))
     sc.light_cdf = wp.array(cdfs.astype(np.float32), dtype=float, device=device)
@@ -523,7 +525,7 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
     sc.max_depth, sc.min_contrib = r.max_depth, r.min_contribution
     sc.fresnel_split, sc.shadow_transparent = int(r.fresnel_split), int(
         r.shadows_through_transparent)
-    sc.atten_mode = {"none": 0, "inverse_square": 1, "eq5": 2}[r.attenuation]
+    sc.atten_mode = C.ATTENUATIONS[r.attenuation]
     sc.eq5_k, sc.dispersion = r.eq5_k, int(r.dispersion)
     sc.ray_eps = 1.0e-5
     sc.seed = int(r.seed if seed is None else seed) & 0x7FFFFFFF
@@ -541,5 +543,5 @@ def camera_struct(frame, filter_name: str = "gaussian") -> K.CameraK:
     c.tan_half_fov, c.half_height, c.aspect = frame.tan_half_fov, frame.half_height_m, frame.aspect
     c.aperture, c.focus = frame.aperture_radius_m, frame.focus_distance_m
     c.width, c.height = frame.width, frame.height
-    c.filter = 0 if filter_name == "box" else 1
+    c.filter = C.FILTERS[filter_name]
     return c

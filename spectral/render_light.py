@@ -42,7 +42,8 @@ def render_light(loaded: LoadedScene, *, photons: int | None = None,
     only those with at least one event before the diffuse surface (to add to Whitted).
     """
     from spectral._warp import wp  # noqa: I001  (initialise quietly before the kernels)
-    from kernels.light import MODE_LIGHT_ONLY, MODE_WITH_WHITTED, trace_photons
+    from kernels.codes import PHOTONS_ALL, PHOTONS_CAUSTIC
+    from kernels.light_trace import trace_photons
     from spectral.pack import pack_scene
 
     r = loaded.model.render
@@ -57,7 +58,7 @@ def render_light(loaded: LoadedScene, *, photons: int | None = None,
                         "beam; a directional light does not)", source=loaded.source,
                         field="lights")
     wp.load_module(trace_photons.module, device=device)
-    mode_code = MODE_LIGHT_ONLY if mode == "light" else MODE_WITH_WHITTED
+    mode_code = PHOTONS_ALL if mode == "light" else PHOTONS_CAUSTIC
     n_threads = threads or default_threads()
     batches = [(s, min(s + batch, n_photons)) for s in range(0, n_photons, batch)]
     pool_bufs = [(wp.zeros(width * height, dtype=wp.vec3, device=device),

@@ -21,21 +21,20 @@ a CPU launch runs its threads in order, so the result is reproducible.
 
 import warp as wp
 
-from kernels.optics import fresnel4, is_dispersive, reflect_dir, refract_dir
-from kernels.rng import rand01
-from kernels.scene_query import (absorption4, incident_normals, intersect_scene,
-                                 material_ior4, max4, media_beyond, medium_top,
-                                 mirror_reflectance4, offset_point, shadow_transmittance,
-                                 surface_colour)
+from kernels.codes import (BEAM_SLIT, CAMERA_ORTHOGRAPHIC, LIGHT_BEAM, LIGHT_POINT, LIGHT_RECT,
+                           LIGHT_SPHERE, LIGHT_SPOT, N_HERO, PHOTONS_ALL)
+from kernels.interface import surface_event
+from kernels.rng import PHOTON_BOUNCE, PHOTON_EMIT, rand01
+from kernels.scene_query import (absorption4, intersect_scene, max4, medium_top,
+                                 offset_point, shadow_transmittance, surface_colour)
 from kernels.shading import phong_cos_p, retro_cos_p
-from kernels.spectra import LAMBDA_MIN, N_HERO, N_LAMBDA, cmf_at, spectrum4
-from kernels.structs import (LIGHT_BEAM, LIGHT_POINT, LIGHT_RECT, LIGHT_SPHERE, LIGHT_SPOT,
-                             CameraK, LightK, MaterialK, SceneK)
+from kernels.spectra import (LAMBDA_MIN, N_LAMBDA, Wavelengths, cmf_at, spectrum4,
+                             terminate_secondary, with_terminated)
+from kernels.structs import CameraK, LightK, MaterialK, SceneK
 
 wp.set_module_options({"enable_backward": False})  # no gradients of a render
 
-MODE_LIGHT_ONLY = wp.constant(0)   # every light → ... → diffuse → eye path
-MODE_WITH_WHITTED = wp.constant(1)  # only paths with ≥ 1 event before the diffuse hit
+PHOTON_SAMPLE = wp.constant(-1)  # the sample slot of a photon's surface events (kernels.rng)
 
 
 @wp.func
@@ -58,8 +57,8 @@ def sample_bin(cdf: wp.array2d(dtype=float), row: int, u: float):
 
 
 @wp.func
-def sample_photon_wavelengths(sc: SceneK, light: int, u: float):
-    """Hero + 3 companions at u + i/4 in the light's sampling domain: (λ, pdf)."""
+def sample_photon_wavelengths(sc: SceneK, light: int, u: float) -> Wavelengths:
+    """Hero + 3 companions at u + i/4 in the light's sampling domain."""
     lam = wp.vec4(0.0)
     pdf = wp.vec4(0.0)
     for i in range(N_HERO):
@@ -69,7 +68,11 @@ def sample_photon_wavelengths(sc: SceneK, light: int, u: float):
         l, p = sample_bin(sc.light_cdf, light, ui)
         lam[i] = l
         pdf[i] = p
-    return lam, pdf
+    wl = Wavelengths()
+    wl.lam = lam
+    wl.pdf = pdf
+    wl.terminated = 0
+    return wl
 
 
 @wp.func
@@ -127,7 +130,7 @@ def emit_photon(L: LightK, u1: float, u2: float, u3: float, u4: float):
         return offset_point(o, n, 1.0e-5), cosine_hemisphere(n, u3, u4), \
             wp.pi * 4.0 * wp.pi * L.radius * L.radius
     if L.kind == LIGHT_BEAM:
-        if L.shape == 1:
+        if L.shape == BEAM_SLIT:
             return L.position + (u1 - 0.5) * L.u + (u2 - 0.5) * L.v, L.direction, 1.0
         b1, b2 = basis_around(L.direction)
         r = L.radius * wp.sqrt(u1)
@@ -153,7 +156,7 @@ def camera_splat(cam: CameraK, p: wp.vec3):
     factor = float(0.0)
     to_cam = wp.vec3(0.0)
     dist = float(0.0)
-    if cam.kind == 1:
+    if cam.kind == CAMERA_ORTHOGRAPHIC:
         sx = x / (cam.half_height * cam.aspect)
         sy = y / cam.half_height
         a = (2.0 * cam.half_height * cam.aspect / float(cam.width)) * \
@@ -225,14 +228,15 @@ def choose_light(sc: SceneK, u: float):
 
 @wp.func
 def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o0: wp.vec3,
-                      d0: wp.vec3, w0: wp.vec4, lam: wp.vec4, k: int, mode: int) -> int:
+                      d0: wp.vec3, w0: wp.vec4, wl0: Wavelengths, k: int, mode: int) -> int:
     o = o0
     d = d0
     w = w0
+    wl = wl0
+    lam = wl.lam
     w_start = max4(w0)
     media = wp.vec4i(-1, -1, -1, -1)  # photons start in the vacuum around everything
     mc = int(0)
-    single = int(0)
     rays = int(0)
     for depth in range(sc.max_depth + 1):
         hit = intersect_scene(sc, o, d, 1.0e30)
@@ -242,63 +246,45 @@ def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o
         cur = medium_top(media, mc)
         w = wp.cw_mul(w, absorption4(sc, cur, lam, hit.t))
         m = sc.materials[hit.material]
-        ng, ns, front = incident_normals(hit, d)
-        if (m.kd > 0.0 or m.ks > 0.0 or m.retro > 0.0) and (mode == MODE_LIGHT_ONLY or depth > 0):
-            rays += deposit(sc, cam, film, m, hit.p, ng, ns, -d, hit.uv, lam, w)
-        # One specular event (or absorption), chosen by the mean probability over λ.
-        cos_i = wp.clamp(-wp.dot(d, ns), 0.0, 1.0)
-        n_i = material_ior4(sc, cur, lam)
-        p_mirror = wp.vec4(0.0)
-        if m.kr > 0.0:
-            p_mirror = mirror_reflectance4(sc, m, cos_i, n_i, lam)
-        n_t = n_i
-        media_t = media
-        mc_t = mc
-        if m.kt > 0.0:
-            n_t, media_t, mc_t = media_beyond(sc, hit, front, media, mc, lam)
-        eta = wp.cw_div(n_t, n_i)
-        R = wp.vec4(0.0)
-        if sc.fresnel_split != 0 and m.fresnel != 0:
-            R = fresnel4(cos_i, eta)
-        p_fres = R * m.kt
-        p_trans = (wp.vec4(1.0) - R) * m.kt
-        if single != 0:
-            p_mirror = wp.vec4(p_mirror[0], 0.0, 0.0, 0.0)
-            p_fres = wp.vec4(p_fres[0], 0.0, 0.0, 0.0)
-            p_trans = wp.vec4(p_trans[0], 0.0, 0.0, 0.0)
+        # The branch factors of the surface event (thr = 1 on the wavelengths still carried)
+        # are the probabilities of its events, one chosen by their mean over λ.
+        unit = wp.vec4(1.0)
+        if wl.terminated != 0:
+            unit = wp.vec4(1.0, 0.0, 0.0, 0.0)
+        ev = surface_event(sc, hit, d, media, mc, wl, unit, sc.seed, k, PHOTON_SAMPLE, depth,
+                           1)
+        if (m.kd > 0.0 or m.ks > 0.0 or m.retro > 0.0) and (mode == PHOTONS_ALL or depth > 0):
+            rays += deposit(sc, cam, film, m, hit.p, ev.ng, ev.ns, -d, hit.uv, lam, w)
         nw = float(N_HERO)
-        if single != 0:
+        if wl.terminated != 0:
             nw = 1.0
+        p_mirror = ev.w_mirror
+        p_fres = ev.w_fresnel
+        p_trans = ev.w_trans
         q_m = (p_mirror[0] + p_mirror[1] + p_mirror[2] + p_mirror[3]) / nw
         q_f = (p_fres[0] + p_fres[1] + p_fres[2] + p_fres[3]) / nw
         q_t = (p_trans[0] + p_trans[1] + p_trans[2] + p_trans[3]) / nw
-        u = rand01(sc.seed, k, 2 + depth, 0)
-        r_dir = reflect_dir(d, ns)
-        if wp.dot(r_dir, ng) <= 0.0:
-            r_dir = reflect_dir(d, ng)
+        u = rand01(sc.seed, k, PHOTON_BOUNCE + depth, 0)
         if u < q_m + q_f:
             # mirror or Fresnel reflection: same direction, same medium
             qr = q_m + q_f
             w = wp.cw_mul(w, p_mirror + p_fres) / qr
-            o = offset_point(hit.p, ng, sc.ray_eps)
-            d = r_dir
+            o = ev.r_o
+            d = ev.r_d
         elif u < q_m + q_f + q_t:
             w = wp.cw_mul(w, p_trans) / q_t
-            if single == 0 and is_dispersive(eta) != 0:
-                w = wp.vec4(float(N_HERO) * w[0], 0.0, 0.0, 0.0)
-                single = 1
-            ok, t_dir = refract_dir(d, ns, eta[0])
-            if not ok:
-                return rays
-            o = offset_point(hit.p, -ng, sc.ray_eps)
-            d = t_dir
-            media = media_t
-            mc = mc_t
+            if ev.terminates != 0:
+                w = terminate_secondary(w)
+                wl = with_terminated(wl, 1)
+            o = ev.t_o
+            d = ev.t_d
+            media = ev.t_media
+            mc = ev.t_count
         else:
             return rays  # absorbed, or ended at a diffuse surface (diffuse lit only by lights)
         if depth >= 3:
             q = wp.clamp(max4(w) / wp.max(w_start, 1.0e-30), 0.05, 1.0)
-            if rand01(sc.seed, k, 2 + depth, 1) >= q:
+            if rand01(sc.seed, k, PHOTON_BOUNCE + depth, 1) >= q:
                 return rays
             w = w / q
     return rays
@@ -310,18 +296,19 @@ def trace_photons(sc: SceneK, cam: CameraK, first: int, n_total: int, mode: int,
     """One photon per thread: photon index first + tid of n_total."""
     tid = wp.tid()
     k = first + tid
-    li, p_light = choose_light(sc, rand01(sc.seed, k, 1, 0))
+    li, p_light = choose_light(sc, rand01(sc.seed, k, PHOTON_EMIT, 0))
     if p_light <= 0.0:
         return
     L = sc.lights[li]
-    o, d, g = emit_photon(L, rand01(sc.seed, k, 1, 1), rand01(sc.seed, k, 1, 2),
-                          rand01(sc.seed, k, 1, 3), rand01(sc.seed, k, 1, 4))
-    lam, pdf = sample_photon_wavelengths(sc, li, (float(k % 65536) + rand01(sc.seed, k, 1, 5))
-                                         / 65536.0)
-    S = spectrum4(sc.spectra, L.spectrum, lam)
+    o, d, g = emit_photon(L, rand01(sc.seed, k, PHOTON_EMIT, 1),
+                          rand01(sc.seed, k, PHOTON_EMIT, 2), rand01(sc.seed, k, PHOTON_EMIT, 3),
+                          rand01(sc.seed, k, PHOTON_EMIT, 4))
+    wl = sample_photon_wavelengths(sc, li, (float(k % 65536)
+                                            + rand01(sc.seed, k, PHOTON_EMIT, 5)) / 65536.0)
+    S = spectrum4(sc.spectra, L.spectrum, wl.lam)
     w = wp.vec4(0.0)
     for i in range(N_HERO):
-        if pdf[i] > 0.0:
-            w[i] = g * L.scale * S[i] / (pdf[i] * p_light * float(n_total))
-    rays = trace_photon_path(sc, cam, film, o, d, w, lam, k, mode)
+        if wl.pdf[i] > 0.0:
+            w[i] = g * L.scale * S[i] / (wl.pdf[i] * p_light * float(n_total))
+    rays = trace_photon_path(sc, cam, film, o, d, w, wl, k, mode)
     out_rays[tid] = rays

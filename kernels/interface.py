@@ -1,0 +1,157 @@
+"""THE surface event: what a surface does to a ray, decided in one place.
+
+Every integrator (Whitted, light tracing, the optics bench's single rays, path tracing)
+calls :func:`surface_event` at a hit and follows the branches it returns; no other kernel
+decides what a surface does, so the physics checks of ``spectral.trace_path`` test what the
+images show. It is pbrt-v4's BSDF-sample step in this renderer's terms (Whitted 1980,
+eq. (11): the Kr and Kt terms):
+
+- **mirror** (Kr): reflectance × Kr, times the conductor Fresnel term for a metal;
+- **Fresnel reflection** (Kt · R): the exact unpolarised reflectance R per wavelength when the
+  scene and the material split at glass, else no reflected share;
+- **transmission** (Kt · (1 − R)): Snell's law, eq. (10), into the medium beyond (a closed
+  solid pushes its medium on entry and removes it on exit; an open surface changes none);
+  a frosted material samples its lobe around the ideal direction. At the first dispersive
+  refraction the companion wavelengths end (``terminates``), as pbrt-v4 does.
+- **total internal reflection**: never a NaN. With the Fresnel split, R = 1 and the Fresnel
+  branch carries the whole Kt share; without it, the transmitted share is turned back along
+  the mirror direction into the same medium. The mirror share (Kr) stays as it is.
+
+Weights are the branches' throughputs: the incoming throughput ``thr`` times each factor,
+multiplied in one fixed order, so an integrator that passes ``thr = 1`` gets the factors
+themselves (the light tracer's branch probabilities).
+"""
+
+import warp as wp
+
+from kernels.codes import EVENT_ABSORB, EVENT_REFLECT, EVENT_SPLIT, EVENT_TIR
+from kernels.optics import fresnel4, is_dispersive, reflect_dir, refract_dir
+from kernels.rng import STREAM_LOBE, event_rand
+from kernels.scene_query import (Hit, incident_normals, material_ior4, media_beyond,
+                                 medium_top, mirror_reflectance4, offset_point)
+from kernels.spectra import Wavelengths
+from kernels.structs import SceneK
+
+
+@wp.struct
+class SurfaceEvent:
+    kind: int            # EVENT_ABSORB, EVENT_REFLECT (opaque mirror), EVENT_TIR, EVENT_SPLIT
+    ng: wp.vec3          # geometric normal, turned to the incident side
+    ns: wp.vec3          # shading normal, turned to the incident side
+    front: int           # 1 if the ray arrived on the outward side
+    cos_i: float         # cosine of incidence against ns
+    n_i: wp.vec4         # n(λ) on the incident side
+    n_t: wp.vec4         # n(λ) beyond (= n_i for an opaque or open surface)
+    fresnel: wp.vec4     # R(λ): 1 under TIR, 0 without a Fresnel split
+    r_o: wp.vec3         # reflected branches: origin and direction (same medium)
+    r_d: wp.vec3
+    w_mirror: wp.vec4    # thr · Kr · reflectance (· conductor Fresnel)
+    w_fresnel: wp.vec4   # thr · R · Kt
+    t_o: wp.vec3         # transmitted branch: origin, direction, media beyond
+    t_d: wp.vec3
+    w_trans: wp.vec4     # thr · (1 − R) · Kt, before any termination
+    t_media: wp.vec4i
+    t_count: int
+    terminates: int      # 1: the transmitted branch keeps only the hero (terminate_secondary)
+
+
+@wp.func
+def frost_lobe(t: wp.vec3, frost: float, u1: float, u2: float) -> wp.vec3:
+    """Diffuse (frosted, milky) refraction: a cosine-power lobe around the ideal direction
+    t with exponent 2/frost² (frost ≈ the lobe's angular width in radians)."""
+    e = 2.0 / (frost * frost)
+    cos_t = wp.pow(u1, 1.0 / (e + 1.0))
+    sin_t = wp.sqrt(wp.max(0.0, 1.0 - cos_t * cos_t))
+    phi = 2.0 * wp.pi * u2
+    a = wp.vec3(1.0, 0.0, 0.0)
+    if wp.abs(t[0]) > 0.9:
+        a = wp.vec3(0.0, 1.0, 0.0)
+    b1 = wp.normalize(wp.cross(t, a))
+    b2 = wp.cross(t, b1)
+    return wp.normalize(t * cos_t + b1 * (sin_t * wp.cos(phi)) + b2 * (sin_t * wp.sin(phi)))
+
+
+@wp.func
+def mirror_direction(d: wp.vec3, ng: wp.vec3, ns: wp.vec3) -> wp.vec3:
+    """Reflection about the shading normal, or about ng where that would go below the
+    surface (a smooth mesh's interpolated normal can tilt past the ray)."""
+    r = reflect_dir(d, ns)
+    if wp.dot(r, ng) <= 0.0:
+        r = reflect_dir(d, ng)
+    return r
+
+
+@wp.func
+def surface_event(sc: SceneK, hit: Hit, d: wp.vec3, media: wp.vec4i, count: int,
+                  wl: Wavelengths, thr: wp.vec4, seed: int, pixel: int, sample: int,
+                  branch: int, lobes: int) -> SurfaceEvent:
+    """The branches leaving ``hit`` for a ray along ``d`` with throughput ``thr``, inside
+    ``media`` (``count`` entries, innermost last), carrying ``wl``.
+
+    ``(seed, pixel, sample, branch)`` are the ray's random-number coordinates (STREAM_LOBE
+    of :mod:`kernels.rng`); ``lobes = 0`` follows a frosted lobe's ideal direction instead
+    of sampling it (the optics bench).
+    """
+    ev = SurfaceEvent()
+    m = sc.materials[hit.material]
+    ng, ns, front = incident_normals(hit, d)
+    cos_i = wp.clamp(wp.dot(-d, ns), 0.0, 1.0)
+    n_i = material_ior4(sc, medium_top(media, count), wl.lam)
+    ev.ng = ng
+    ev.ns = ns
+    ev.front = int(front)
+    ev.cos_i = cos_i
+    ev.n_i = n_i
+    ev.n_t = n_i
+    ev.fresnel = wp.vec4(0.0)
+    ev.r_o = offset_point(hit.p, ng, sc.ray_eps)
+    ev.r_d = mirror_direction(d, ng, ns)
+    ev.w_mirror = wp.vec4(0.0)
+    ev.w_fresnel = wp.vec4(0.0)
+    ev.w_trans = wp.vec4(0.0)
+    ev.t_o = ev.r_o
+    ev.t_d = ev.r_d
+    ev.t_media = media
+    ev.t_count = count
+    ev.terminates = 0
+    if m.kr > 0.0:
+        ev.w_mirror = wp.cw_mul(thr, mirror_reflectance4(sc, m, cos_i, n_i, wl.lam))
+    if m.kt <= 0.0:  # opaque: a mirror reflects, anything else ends the ray here
+        ev.kind = EVENT_ABSORB
+        if m.kr > 0.0:
+            ev.kind = EVENT_REFLECT
+        return ev
+    n_t, media_t, count_t = media_beyond(sc, hit, front, media, count, wl.lam)
+    ev.n_t = n_t
+    eta = wp.cw_div(n_t, n_i)
+    R = wp.vec4(0.0)
+    fres = sc.fresnel_split != 0 and m.fresnel != 0
+    if fres:
+        R = fresnel4(cos_i, eta)
+        ev.w_fresnel = wp.cw_mul(thr, R) * m.kt
+    ev.fresnel = R
+    terminates = int(0)
+    if wl.terminated == 0 and is_dispersive(eta) != 0:
+        terminates = 1
+    ok, t_dir = refract_dir(d, ns, eta[0])
+    if not ok:
+        ev.kind = EVENT_TIR
+        ev.fresnel = wp.vec4(1.0)
+        if not fres:  # the Kt share turns back: mirror direction, same medium
+            ev.w_trans = wp.cw_mul(thr, wp.vec4(1.0) - R) * m.kt
+            ev.terminates = terminates
+        return ev
+    ev.kind = EVENT_SPLIT
+    ev.w_trans = wp.cw_mul(thr, wp.vec4(1.0) - R) * m.kt
+    ev.terminates = terminates
+    ev.t_o = offset_point(hit.p, -ng, sc.ray_eps)
+    ev.t_d = t_dir
+    ev.t_media = media_t
+    ev.t_count = count_t
+    if m.frost > 0.0 and lobes != 0:
+        u1 = event_rand(seed, pixel, sample, STREAM_LOBE, branch, 0)
+        u2 = event_rand(seed, pixel, sample, STREAM_LOBE, branch, 1)
+        t2 = frost_lobe(t_dir, m.frost, u1, u2)
+        if wp.dot(t2, ng) < 0.0:  # a lobe sample must leave on the far side
+            ev.t_d = t2
+    return ev

@@ -1,0 +1,189 @@
+"""The path of one ray through the scene, event by event: the kernel of the optics bench.
+
+At every surface the ray meets, the kernel takes the renderer's decision by calling the
+renderer's own surface event, :func:`kernels.interface.surface_event` (Snell's law eq. (10),
+the exact unpolarised Fresnel reflectance, total internal reflection as a reflection, never a
+NaN, the medium stack), after the closest hit from
+:func:`~kernels.scene_query.intersect_scene` and the Beer–Lambert absorption along the way.
+What it writes instead of radiance is one :class:`PathEvent` per event.
+
+A split at glass (a reflected ray of weight Kr·reflectance + R·Kt and a refracted ray of
+weight (1 − R)·Kt) follows one branch, or, in tree mode, both: depth first, with an explicit
+fixed-size stack of :class:`PathRay` entries (Warp has no recursion), each event naming the
+event that produced its incoming ray. In single-branch mode the k-th split of the path takes
+``choices[k]`` when ``k < n_choices`` and ``default_branch`` after that; a total internal
+reflection is not a split (there is no choice to make).
+
+One wavelength per ray: the four hero slots all carry λ
+(:func:`~kernels.spectra.single_wavelength`), so n(λ) is the same in each and only slot 0 is
+read. Frosted glass is traced along its ideal (unfrosted) direction.
+
+Precision: the file is written in the working precision (``float``, ``wp.vec3``); the host
+(:mod:`spectral.optics_bench`) builds a float64 twin of it, and of the kernel modules it
+imports, by one type substitution of the same source.
+
+References: [SHADING] the lecture on surface shading methods, eq. (10); [Whitted1980]
+T. Whitted, "An improved illumination model for shaded display", CACM 23(6), 343-349 (1980),
+doi:10.1145/358876.358882.
+"""
+
+import warp as wp
+
+from kernels.codes import (EVENT_ABSORB, EVENT_ESCAPE, EVENT_REFLECT, EVENT_REFRACT,
+                           EVENT_SPLIT)
+from kernels.interface import surface_event
+from kernels.scene_query import absorption4, intersect_scene, material_ior4, medium_top
+from kernels.spectra import single_wavelength
+from kernels.structs import SceneK
+
+PATH_STACK = wp.constant(64)
+
+
+@wp.struct
+class PathEvent:
+    kind: int            # EVENT_* of kernels.codes
+    parent: int          # index of the event that produced the incoming ray, −1 for the first
+    depth: int           # surfaces met before this one
+    material: int        # material index of the surface, −1 for an escape
+    point: wp.vec3       # the hit point (an escape: where the last ray started)
+    d_in: wp.vec3        # incoming direction (unit)
+    d_out: wp.vec3       # outgoing direction (unit; 0 for an absorption)
+    normal: wp.vec3      # surface normal on the incident side, dot(d_in, normal) ≤ 0
+    n_i: float           # index on the incident side at λ
+    n_t: float           # index on the far side at λ (= n_i for an open surface)
+    fresnel: float       # R at the interface (1 under TIR, 0 without a Fresnel split)
+    weight: float        # throughput of the outgoing ray, absorption included
+
+
+@wp.struct
+class PathRay:
+    o: wp.vec3
+    d: wp.vec3
+    w: float
+    media: wp.vec4i
+    count: int           # media on the stack
+    depth: int
+    parent: int
+    splits: int          # glass splits taken so far (indexes the choices)
+
+
+@wp.func
+def path_ray(o: wp.vec3, d: wp.vec3, w: float, media: wp.vec4i, count: int, depth: int,
+             parent: int, splits: int) -> PathRay:
+    r = PathRay()
+    r.o = o
+    r.d = d
+    r.w = w
+    r.media = media
+    r.count = count
+    r.depth = depth
+    r.parent = parent
+    r.splits = splits
+    return r
+
+
+@wp.func
+def path_event(kind: int, ray: PathRay, material: int, p: wp.vec3, d_out: wp.vec3,
+               normal: wp.vec3, n_i: float, n_t: float, fresnel: float,
+               weight: float) -> PathEvent:
+    e = PathEvent()
+    e.kind = kind
+    e.parent = ray.parent
+    e.depth = ray.depth
+    e.material = material
+    e.point = p
+    e.d_in = ray.d
+    e.d_out = d_out
+    e.normal = normal
+    e.n_i = n_i
+    e.n_t = n_t
+    e.fresnel = fresnel
+    e.weight = weight
+    return e
+
+
+@wp.func
+def split_choice(choices: wp.array(dtype=int), n_choices: int, splits: int,
+                 default_branch: int) -> int:
+    if splits < n_choices:
+        return choices[splits]
+    return default_branch
+
+
+@wp.func
+def pick_branch(b: int, refl: PathRay, refr: PathRay) -> PathRay:
+    """Branch b of a split: EVENT_REFLECT (0) the reflected ray, EVENT_REFRACT (1) the other."""
+    if b == EVENT_REFLECT:
+        return refl
+    return refr
+
+
+@wp.kernel
+def trace_path_events(sc: SceneK, origins: wp.array(dtype=wp.vec3),
+                      dirs: wp.array(dtype=wp.vec3), lam_nm: wp.array(dtype=float),
+                      media0: wp.array(dtype=wp.vec4i), count0: wp.array(dtype=int),
+                      choices: wp.array(dtype=int), n_choices: int, default_branch: int,
+                      tree: int, min_weight: float, events: wp.array2d(dtype=PathEvent),
+                      counts: wp.array(dtype=int), truncated: wp.array(dtype=int)):
+    """The events of ray ``r`` (a thread a ray), at most ``events.shape[1]`` of them."""
+    r = wp.tid()
+    cap = events.shape[1]
+    wl = single_wavelength(lam_nm[r])
+    lam = wl.lam
+    stack = wp.zeros(shape=PATH_STACK, dtype=PathRay)
+    stack[0] = path_ray(origins[r], wp.normalize(dirs[r]), 1.0, media0[r], count0[r], 0, -1, 0)
+    n = int(1)
+    ne = int(0)
+    cut = int(0)
+    while n > 0 and ne < cap:
+        n -= 1
+        ray = stack[n]
+        hit = intersect_scene(sc, ray.o, ray.d, 1.0e30)
+        if hit.found == 0:
+            n_i = material_ior4(sc, medium_top(ray.media, ray.count), lam)[0]
+            events[r, ne] = path_event(EVENT_ESCAPE, ray, -1, ray.o, ray.d, wp.vec3(0.0),
+                                       n_i, n_i, 0.0, ray.w)
+            ne += 1
+            continue
+        w = ray.w * absorption4(sc, medium_top(ray.media, ray.count), lam, hit.t)[0]
+        ev = surface_event(sc, hit, ray.d, ray.media, ray.count, wl, wp.vec4(w), 0, r, 0,
+                           ray.depth, 0)
+        refl = path_ray(ev.r_o, ev.r_d, ev.w_mirror[0] + ev.w_fresnel[0], ray.media, ray.count,
+                        ray.depth + 1, ne, ray.splits)
+        if ev.kind != EVENT_SPLIT:  # absorb, mirror or TIR: one outgoing ray at most
+            d_out = refl.d
+            w_out = refl.w + ev.w_trans[0]  # TIR without a Fresnel split turns Kt back
+            if ev.kind == EVENT_ABSORB:
+                d_out = wp.vec3(0.0)
+                w_out = w
+            events[r, ne] = path_event(ev.kind, ray, hit.material, hit.p, d_out, ev.ns,
+                                       ev.n_i[0], ev.n_t[0], ev.fresnel[0], w_out)
+            ne += 1
+            refl.w = w_out
+            if ev.kind != EVENT_ABSORB and n < PATH_STACK:
+                stack[n] = refl
+                n += 1
+            elif ev.kind != EVENT_ABSORB:
+                cut = 1
+            continue
+        refl.splits = ray.splits + 1
+        refr = path_ray(ev.t_o, ev.t_d, ev.w_trans[0], ev.t_media, ev.t_count, ray.depth + 1,
+                        ne, ray.splits + 1)
+        choice = split_choice(choices, n_choices, ray.splits, default_branch)
+        # Tree mode pushes the reflected branch first, so the refracted one is walked first.
+        for b in range(2):
+            child = pick_branch(b, refl, refr)
+            wanted = b == choice
+            if tree != 0:
+                wanted = child.w > min_weight
+            if wanted and (ne >= cap or n >= PATH_STACK):
+                cut = 1
+            elif wanted:
+                child.parent = ne
+                events[r, ne] = path_event(b, ray, hit.material, hit.p, child.d, ev.ns,
+                                           ev.n_i[0], ev.n_t[0], ev.fresnel[0], child.w)
+                ne += 1  # kind b: the branch (EVENT_REFLECT 0, EVENT_REFRACT 1)
+                stack[n] = child
+                n += 1
+    counts[r] = ne
+    truncated[r] = int(n > 0 or cut != 0)
