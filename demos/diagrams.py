@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 import spectral
-from spectral.bench_optics import trace_paths
-from spectral.diagram import draw_diagram
+from spectral.optics_bench.trace import trace_paths
+from spectral.optics_bench.diagram import draw_diagram
 
 OUT = Path(__file__).resolve().parents[1] / "results"
 SPECTRUM_NM = (420, 470, 520, 570, 620, 670)

@@ -15,7 +15,6 @@ import sys
 from pathlib import Path
 
 import spectral
-from spectral.render_light import render_combined
 
 RESULTS = Path(__file__).resolve().parents[1] / "results"
 
@@ -64,9 +63,7 @@ def command(scene: str, opts: dict, out: str) -> str:
 
 
 def render_entry(name: str, scene: str, opts: dict) -> dict:
-    loaded = spectral.load_scene(scene)
-    res = render_combined(loaded, integrator=loaded.model.render.integrator, progress=True,
-                          **opts)
+    res = spectral.render(scene, progress=True, **opts)   # the scene's own integrator
     res.save(RESULTS / f"{name}.png")
     meta = res.metadata()
     (RESULTS / f"{name}.npy").unlink(missing_ok=True)  # keep results/ small: PNG + JSON

@@ -26,9 +26,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from spectral import meshes  # noqa: E402
-from spectral.render_raster import (RasterLight, RasterMaterial, geometry_from_meshes,  # noqa: E402
-                                    raster, to_srgb8)
+from spectral.geometry import meshes  # noqa: E402
+from spectral.raster import (RasterLight, RasterMaterial, geometry_from_meshes,  # noqa: E402
+                             raster, to_srgb8)
+from spectral.render.output import atomic_write, write_text  # noqa: E402
 from spectral.scene import Camera  # noqa: E402
 
 OUT = Path(__file__).resolve().parent.parent / "results"
@@ -41,6 +42,13 @@ def vase() -> meshes.MeshData:
     profile = [(0.0, -1.0), (0.55, -1.0), (0.8, -0.75), (0.9, -0.35), (0.8, 0.05),
                (0.55, 0.35), (0.4, 0.6), (0.42, 0.8), (0.55, 0.95), (0.6, 1.05), (0.0, 1.05)]
     return meshes.surface_of_revolution(profile, segments=18, name="vase")
+
+
+def _save(fig, name: str) -> None:
+    """Write a figure to results/ atomically (the temporary name hides the format)."""
+    with atomic_write(OUT / name) as tmp:
+        fig.savefig(tmp, format="png")
+    plt.close(fig)
 
 
 def shading_figure() -> dict:
@@ -63,8 +71,7 @@ def shading_figure() -> dict:
     fig.suptitle("Flat, Gouraud and Phong shading of a surface of revolution (cf. fig. 9.6)",
                  fontsize=10)
     fig.tight_layout()
-    fig.savefig(OUT / "raster_shading.png")
-    plt.close(fig)
+    _save(fig, "raster_shading.png")
 
     # the luminance along the dotted scanline
     fig, ax = plt.subplots(figsize=(8, 3.6), dpi=100)
@@ -83,8 +90,7 @@ def shading_figure() -> dict:
     ax.set_ylabel("luminance Y (linear)")
     ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
-    fig.savefig(OUT / "raster_scanline.png")
-    plt.close(fig)
+    _save(fig, "raster_scanline.png")
 
     d2 = {m: float(np.abs(np.diff(lum[m][lo:hi], 2)).max()) for m in MODES}
     return {"scanline_row": row, "max_abs_second_difference": d2,
@@ -123,15 +129,14 @@ def lowpoly_figure() -> dict:
     fig.suptitle("80-face sphere, highlight in the middle of a face: Gouraud misses it, "
                  "Phong keeps it", fontsize=10)
     fig.tight_layout()
-    fig.savefig(OUT / "raster_lowpoly_highlight.png")
-    plt.close(fig)
+    _save(fig, "raster_lowpoly_highlight.png")
     return {"face": k, "face_centroid_radius": float(n), "peak_luminance_in_face": peak}
 
 
 def main() -> None:
     OUT.mkdir(exist_ok=True)
     numbers = {"shading": shading_figure(), "lowpoly": lowpoly_figure()}
-    (OUT / "raster_showcase.json").write_text(json.dumps(numbers, indent=1) + "\n")
+    write_text(OUT / "raster_showcase.json", json.dumps(numbers, indent=1) + "\n")
     for name in ("raster_shading.png", "raster_scanline.png", "raster_lowpoly_highlight.png"):
         print(f"wrote results/{name} ({(OUT / name).stat().st_size / 1024:.0f} KB)")
     print(json.dumps(numbers["lowpoly"]["peak_luminance_in_face"]))

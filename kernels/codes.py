@@ -89,3 +89,7 @@ PHOTONS_CAUSTIC = 1      # only paths with >= 1 event before the diffuse hit ("b
 # Fixed sizes
 N_HERO = 4           # wavelengths per camera sample or photon (Wilkie et al. 2014)
 MAX_MEDIA = 4        # nested media a ray can be inside at once
+
+# Rasterizer
+NO_XY = 1 << 30      # screen x (and y) of a vertex the kernels cannot project (behind the near
+                     # plane or beyond the guard band): its triangles go to the host's clipper

@@ -3,22 +3,30 @@
 Public API (imported lazily, so ``import spectral`` is cheap and does not start Warp):
 
 - :func:`load_scene` — a scene from a TOML file, a built-in name or a dict;
-- :func:`render` — backward (Whitted) and forward (light) tracing to an XYZ film;
+- :func:`render` — what the scene says: backward (Whitted) and forward (light) tracing to
+  an XYZ film, with keyword overrides;
 - :func:`raster` — flat, Gouraud and Phong shading of triangle meshes;
-- :func:`trace_path` — the events of one ray, for optics checks.
+- :func:`trace_path`, :func:`trace_paths` — the events of single rays, for optics checks.
+
+Code map: ``physics`` (numpy reference optics, dispersion, glasses, spectra, colour),
+``scene`` (the model, loading, built-ins), ``geometry`` (camera, meshes, shapes), ``device``
+(Warp set-up, packing), ``render`` (plan, film, executors, the driver, checkpoints, output),
+``raster``, ``optics_bench``, ``bench``, ``cli``; the kernels are the ``kernels`` package.
 """
 
 from __future__ import annotations
 
-from spectral.errors import SceneError, UserError
+from spectral.errors import ParameterError, SceneError, UserError
 
-__all__ = ["load_scene", "render", "raster", "trace_path", "UserError", "SceneError"]
+__all__ = ["load_scene", "render", "raster", "trace_path", "trace_paths", "UserError",
+           "SceneError", "ParameterError"]
 
 _LAZY = {
     "load_scene": ("spectral.scene", "load_scene"),
-    "render": ("spectral.render_trace", "render"),
-    "raster": ("spectral.render_raster", "raster"),
-    "trace_path": ("spectral.bench_optics", "trace_path"),
+    "render": ("spectral.render", "render"),
+    "raster": ("spectral.raster", "raster"),
+    "trace_path": ("spectral.optics_bench", "trace_path"),
+    "trace_paths": ("spectral.optics_bench", "trace_paths"),
 }
 
 

@@ -25,3 +25,19 @@ class SceneError(UserError):
 
 class CheckpointError(UserError):
     """A checkpoint that cannot be trusted (cut short, corrupted, from another scene)."""
+
+
+class ParameterError(UserError):
+    """A library call's argument out of its range: names the parameter, what it must be and
+    the value given. The CLI shows it under the name of the flag that set the parameter."""
+
+    def __init__(self, parameter: str, value, expected: str):
+        self.parameter = parameter
+        self.value = value
+        self.expected = expected
+        super().__init__(f"{parameter} must be {expected} (got {value!r})")
+
+    def as_flag(self, flag: str) -> "ParameterError":
+        """The same error, naming the command-line flag ``flag`` instead."""
+        err = ParameterError(flag, self.value, self.expected)
+        return err

@@ -1,0 +1,54 @@
+"""The peers: their quoted figures (``peers.toml``, data) and the scripts that run them.
+
+The peer scripts (Mitsuba 3, LuxCore, Embree, OpenGL side by side with ours) are not part of
+the package: they are found in the folder named by ``SPECTRAL_PEERS`` (or a benchmark's
+``--peers-dir``), else in ``shared/peers`` beside a checkout of this project.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+ENV = "SPECTRAL_PEERS"
+
+
+def quoted(section: str) -> dict:
+    """The figures of one table of ``peers.toml`` (``"s1"``, ``"raster.ico6"``, ...)."""
+    data = tomllib.loads(resources.files("spectral.bench").joinpath("peers.toml")
+                         .read_text(encoding="utf-8"))
+    for part in section.split("."):
+        data = data[part]
+    return data
+
+
+def peers_dir(option: str | None = None) -> Path | None:
+    """The folder of the peer scripts: ``option``, ``$SPECTRAL_PEERS``, or the checkout's
+    ``../shared/peers``; None if none of them exists."""
+    for candidate in (option, os.environ.get(ENV)):
+        if candidate:
+            p = Path(candidate).expanduser()
+            return p if p.is_dir() else None
+    checkout = Path(__file__).resolve().parents[2]   # spectral/bench/ → the repository
+    p = checkout.parent / "shared" / "peers"
+    return p if p.is_dir() else None
+
+
+def run_peer(script: str, args: list[str], venv: str, env: dict | None = None,
+             folder: str | None = None) -> dict | None:
+    """Run a peer script in its own virtual environment; the JSON record it prints last, or
+    None when the script or the environment is missing."""
+    where = peers_dir(folder)
+    py = Path(venv).expanduser() / "bin" / "python"
+    if where is None or not (where / script).exists() or not py.exists():
+        return None
+    out = subprocess.run([str(py), str(where / script), *args], capture_output=True, text=True,
+                         timeout=600, env={**os.environ, **(env or {})})
+    for line in out.stdout.splitlines()[::-1]:
+        if line.startswith("{"):
+            return json.loads(line)
+    return None

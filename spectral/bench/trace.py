@@ -1,0 +1,116 @@
+"""``spectral bench [trace]``: the Whitted tracer on benchmark S1 and on a mesh scene.
+
+Prints seconds, camera samples per second and rays per second (camera + secondary + shadow)
+with 1 thread and with all threads, the scaling, and a comparison with the peers' figures of
+BENCHMARKS.md. With ``--peers`` it also runs Mitsuba 3 on S1 through the peer script of
+the peers folder (:mod:`spectral.bench.peers`) when its virtual environment exists, so the ratio comes from one run.
+Timings are the median of ``--runs`` warm renders (kernels compiled and loaded before).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from spectral.bench.peers import quoted, run_peer
+from spectral.device import default_threads
+from spectral.render import render
+from spectral.scene import load_scene, read_scene_data
+
+
+def _time_render(scene, runs: int, **kw):
+
+    render(scene, **{**kw, "size": (16, 16), "spp": 1})   # compile/load outside the timing
+    times, last = [], None
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        last = render(scene, **kw)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), last
+
+
+def mesh_scene(subdivisions: int = 6) -> dict:
+    """A glass icosphere (81,920 triangles at 6 subdivisions, smooth normals) and a mirror
+    sphere over the S1 checkerboard, lit by S1's point light."""
+    import trimesh
+
+    path = Path(tempfile.gettempdir()) / f"spectral-bench-icosphere{subdivisions}.ply"
+    if not path.exists():
+        trimesh.creation.icosphere(subdivisions=subdivisions, radius=1.0).export(path)
+    data, _, _ = read_scene_data("whitted")
+    data = json.loads(json.dumps(data))
+    data["scene"]["name"] = f"icosphere{subdivisions}"
+    data["objects"][1] = {"type": "mesh", "file": str(path), "smooth": True,
+                          "material": "glass", "transform": {"translate": [-1.1, 1.0, 0.0]}}
+    return data
+
+
+def main(argv: list[str]) -> int:
+    p = argparse.ArgumentParser(prog="spectral bench trace", description=__doc__)
+    p.add_argument("--runs", type=int, default=3)
+    p.add_argument("--size", type=int, default=512)
+    p.add_argument("--spp", type=int, default=16)
+    p.add_argument("--peers", action="store_true",
+                   help="also run Mitsuba 3 (~/.venvs/peer-mi) on S1 in this run")
+    p.add_argument("--peers-dir", default=None,
+                   help="folder of the peer scripts (default $SPECTRAL_PEERS, or the "
+                        "checkout's ../shared/peers)")
+    p.add_argument("--quick", action="store_true", help="256x256, 1 run")
+    p.add_argument("--memory", action="store_true",
+                   help="also render S1 at 3840x2160 in a child process and report its peak RSS")
+    a = p.parse_args(argv)
+    if a.quick:
+        a.size, a.runs = 256, 1
+    n_all = default_threads()
+    size = (a.size, a.size)
+    samples = a.size * a.size * a.spp
+    print(f"machine: {os.cpu_count()} cores, {n_all} usable; warp CPU kernels; "
+          f"{a.size}x{a.size}, {a.spp} spp ({samples:,} camera samples), median of {a.runs}")
+    rows = {}
+    for label, scene in (("S1 whitted", load_scene("whitted")),
+                         ("mesh icosphere6 (81,920 tris)", load_scene(mesh_scene(6)))):
+        for threads in sorted({1, n_all}):
+            t, res = _time_render(scene, a.runs, size=size, spp=a.spp, threads=threads)
+            rows[(label, threads)] = t
+            print(f"{label:32s} threads={threads}  {t:7.3f} s  "
+                  f"{samples / t / 1e6:6.2f} M samples/s  {res.rays / t / 1e6:6.2f} M rays/s  "
+                  f"({res.rays / samples:.2f} rays/sample)")
+        if n_all > 1:
+            print(f"{'':32s} scaling {n_all} threads / 1: "
+                  f"{rows[(label, 1)] / rows[(label, n_all)]:.2f}x (target >= 1.8x)")
+    ours = rows[("S1 whitted", n_all)]
+    print("\nS1 against the peers (BENCHMARKS.md figures, this kind of machine; "
+          "ratio > 1: we are faster):")
+    for name, sec in quoted("s1").items():
+        print(f"  {name:30s} {sec:6.2f} s   ratio {sec / ours * (samples / 4194304):5.2f}")
+    if a.peers:
+        rec = run_peer("mi_s1.py", ["llvm_ad_spectral"], "~/.venvs/peer-mi",
+                       {"ANCHOR_RES": str(a.size), "ANCHOR_SPP": str(a.spp)}, a.peers_dir)
+        if rec is None:
+            print("  Mitsuba 3 (side by side): not available (python3 -m venv ~/.venvs/peer-mi "
+                  "&& ~/.venvs/peer-mi/bin/pip install mitsuba numpy pillow)")
+        else:
+            print(f"  Mitsuba 3 llvm_ad_spectral, this run: {rec['median_s']:.3f} s  "
+                  f"ratio {rec['median_s'] / rows[('S1 whitted', n_all)]:.2f}")
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"\npeak resident memory: {rss:.0f} MiB")
+    if a.memory:
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "spectral", "render", "whitted", "--size",
+                            "3840x2160", "--spp", "2", "-o", str(Path(tmp) / "4k.png"),
+                            "--quiet"], check=True, capture_output=True)
+            child = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+        print(f"3840x2160 S1 render (2 spp, written to PNG/NPY/JSON) in a child process: "
+              f"{time.perf_counter() - t0:.1f} s, peak RSS {child:.0f} MiB for the whole process "
+              f"(target: < 1 GiB beyond the scene)")
+    sys.stdout.flush()
+    return 0

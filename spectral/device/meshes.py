@@ -1,0 +1,65 @@
+"""Triangle meshes on the device: every mesh of a scene merged into one ``wp.Mesh`` (one BVH),
+with a material and flags per face (:data:`kernels.codes.FACE_SMOOTH`, ``FACE_CLOSED``)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kernels import codes as C
+from spectral.device.runtime import wp
+from spectral.geometry.meshes import load_mesh, vertex_normals
+from spectral.scene import MeshObject
+
+
+def dummy(dtype, device, n=1):
+    return wp.zeros(n, dtype=dtype, device=device)
+
+
+def closed_mesh(faces: np.ndarray) -> bool:
+    """Watertight: every edge is shared by exactly two faces."""
+    e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(e, axis=0, return_counts=True)
+    return bool(len(counts)) and bool(np.all(counts == 2))
+
+
+def pack_meshes(pk, sc, device: str, keep: list) -> int:
+    """Fill ``sc``'s mesh fields from the scene's mesh objects; the number of triangles."""
+    verts, faces, normals, uvs, fmat, fflags = [], [], [], [], [], []
+    base = 0
+    for i, obj in enumerate(pk.model.objects):
+        if not isinstance(obj, MeshObject):
+            continue
+        mesh = load_mesh(pk.loaded.resolve(obj.file), source=pk.loaded.source,
+                         field=f"objects[{i}].file")
+        m4 = obj.transform.matrix()
+        v = mesh.vertices @ m4[:3, :3].T + m4[:3, 3]
+        f = mesh.faces.astype(np.int64)
+        verts.append(v)
+        faces.append(f + base)
+        normals.append(vertex_normals(v, f, weighting="angle"))
+        uvs.append(mesh.uvs if mesh.uvs is not None else np.zeros((len(v), 2)))
+        mat = pk.material_of(obj, i)
+        fmat.append(np.full(len(f), mat))
+        fflags.append(np.full(len(f), C.FACE_SMOOTH * int(obj.smooth)
+                             | C.FACE_CLOSED * int(closed_mesh(f))))
+        base += len(v)
+    if not verts:
+        sc.has_mesh, sc.mesh = 0, wp.uint64(0)
+        sc.mesh_vn, sc.mesh_uv = dummy(wp.vec3, device), dummy(wp.vec2, device)
+        sc.mesh_idx, sc.face_mat, sc.face_flags = (dummy(int, device), dummy(int, device),
+                                                   dummy(int, device))
+        return 0
+    V = np.concatenate(verts).astype(np.float32)
+    F = np.concatenate(faces).astype(np.int32).reshape(-1)
+    points = wp.array(V, dtype=wp.vec3, device=device)
+    idx = wp.array(F, dtype=int, device=device)
+    mesh = wp.Mesh(points=points, indices=idx)
+    keep += [points, idx, mesh]
+    sc.has_mesh, sc.mesh = 1, mesh.id
+    sc.mesh_vn = wp.array(np.concatenate(normals).astype(np.float32), dtype=wp.vec3,
+                          device=device)
+    sc.mesh_uv = wp.array(np.concatenate(uvs).astype(np.float32), dtype=wp.vec2, device=device)
+    sc.mesh_idx = idx
+    sc.face_mat = wp.array(np.concatenate(fmat).astype(np.int32), dtype=int, device=device)
+    sc.face_flags = wp.array(np.concatenate(fflags).astype(np.int32), dtype=int, device=device)
+    return len(F) // 3

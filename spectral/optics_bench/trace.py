@@ -1,0 +1,376 @@
+"""The optics bench: the path of one ray, event by event, from the renderer's own kernels.
+
+:func:`trace_path` launches :func:`kernels.single_ray.trace_path_events`, which meets every
+surface through the renderer's own surface event (:func:`kernels.interface.surface_event`:
+Snell's law eq. (10), Fresnel, total internal reflection, the medium stack), and returns
+the ordered events: point, incoming and outgoing direction, normal, kind (reflect, refract,
+tir, absorb, escape), the indices on both sides, the Fresnel reflectance and the weight.
+
+Precision
+---------
+``precision="float32"`` runs the renderer's modules as they are, on the scene as
+:func:`spectral.device.pack.pack_scene` packs it (ray offset ``ray_eps`` = 1e-5, scaled by
+the hit's coordinates). ``precision="float64"`` runs the float64 twin of the same source
+files (:mod:`spectral.optics_bench.float64`) with a ray offset of 1e-10 (the float32 offset
+exists to clear float32 rounding). Triangle meshes are float32 in Warp's BVH; the float64
+path does not take meshes.
+
+References
+----------
+- [SHADING] The lecture on surface shading methods; eq. (10) is Snell's law
+  n1·sin α1 = n2·sin α2.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from typing import Iterator
+
+import numpy as np
+
+from kernels.codes import EVENT_NAMES as EVENT_KINDS
+from spectral.errors import UserError
+from spectral.optics_bench import float64
+from spectral.scene import LoadedScene, MeshObject, load_scene
+
+__all__ = ["trace_path", "trace_paths", "PathTracer", "RayPath", "PathEvent", "EVENT_KINDS",
+           "PRECISIONS", "BRANCHES"]
+
+PRECISIONS = ("float32", "float64")
+BRANCHES = ("refract", "reflect", "tree")
+
+#: Ray offset off a surface, in units of (1 + max |coordinate|), per precision; float32 is
+#: the renderer's own ``pack_scene`` value.
+RAY_EPS = {"float32": 1.0e-5, "float64": 1.0e-10}
+
+def _modules(precision: str):
+    if precision == "float32":
+        import kernels.single_ray
+        import spectral.device.pack
+
+        return kernels.single_ray, spectral.device.pack
+    return float64.modules()
+
+
+# --------------------------------------------------------------------------- results
+
+@dataclass(frozen=True)
+class PathEvent:
+    """One event of a ray's path.
+
+    Attributes
+    ----------
+    kind : str
+        ``"reflect"``, ``"refract"``, ``"tir"`` (total internal reflection), ``"absorb"``
+        (an opaque surface ends the path) or ``"escape"`` (nothing more is hit).
+    point : numpy.ndarray
+        Hit point (m); for an escape, where the escaping ray started.
+    direction_in, direction_out : numpy.ndarray
+        Unit directions before and after; ``direction_out`` is 0 for an absorption.
+    normal : numpy.ndarray
+        Unit surface normal on the incident side (0 for an escape).
+    n_in, n_out : float
+        Index of refraction at the wavelength on the incident and on the far side.
+    fresnel : float
+        Unpolarised Fresnel reflectance R at the interface; 1 under TIR.
+    weight : float
+        Throughput of the outgoing ray: product of the branch weights R·Kt or (1 − R)·Kt and
+        of the absorption along the way.
+    material : str
+        The surface's material (its name, or ``objects[i]`` for an inline one); ``""`` for an
+        escape.
+    parent : int
+        Index of the event whose outgoing ray this event's ray is; −1 for the first.
+    depth : int
+        Surfaces met before this one.
+    """
+
+    kind: str
+    point: np.ndarray
+    direction_in: np.ndarray
+    direction_out: np.ndarray
+    normal: np.ndarray
+    n_in: float
+    n_out: float
+    fresnel: float
+    weight: float
+    material: str
+    parent: int
+    depth: int
+
+    def as_dict(self) -> dict:
+        out = {}
+        for k, v in self.__dict__.items():
+            out[k] = [float(c) for c in v] if isinstance(v, np.ndarray) else v
+        return out
+
+
+@dataclass
+class RayPath:
+    """The ordered events of one ray (a sequence: ``len``, indexing and iteration work).
+
+    ``truncated`` is True when ``max_events`` (or the kernel's stack) ended the path before
+    it escaped or was absorbed.
+    """
+
+    events: list[PathEvent]
+    origin: np.ndarray
+    direction: np.ndarray
+    wavelength_nm: float
+    precision: str
+    branch: str
+    truncated: bool = False
+
+    def __len__(self) -> int:
+        return len(self.events)
+
+    def __getitem__(self, i):
+        return self.events[i]
+
+    def __iter__(self) -> Iterator[PathEvent]:
+        return iter(self.events)
+
+    @property
+    def kinds(self) -> list[str]:
+        return [e.kind for e in self.events]
+
+    def as_dict(self) -> dict:
+        return {"origin": [float(c) for c in self.origin],
+                "direction": [float(c) for c in self.direction],
+                "wavelength_nm": self.wavelength_nm, "precision": self.precision,
+                "branch": self.branch, "truncated": self.truncated,
+                "events": [e.as_dict() for e in self.events]}
+
+    def to_json(self, indent: int | None = 2) -> str:
+        return json.dumps(self.as_dict(), indent=indent)
+
+    def table(self) -> str:
+        """A fixed-width text table, one event a line."""
+        head = (f"{'#':>3} {'kind':<8} {'point (m)':<32} {'direction out':<29} "
+                f"{'n_in':>8} {'n_out':>8} {'R':>8} {'weight':>8}  material")
+        rows = [head]
+        for i, e in enumerate(self.events):
+            p = ", ".join(f"{c:9.5f}" for c in e.point)
+            d = ", ".join(f"{c:8.5f}" for c in e.direction_out)
+            rows.append(f"{i:>3} {e.kind:<8} {p:<32} {d:<29} {e.n_in:8.5f} {e.n_out:8.5f} "
+                        f"{e.fresnel:8.5f} {e.weight:8.5f}  {e.material}")
+        if self.truncated:
+            rows.append("    (truncated: raise max_events)")
+        return "\n".join(rows)
+
+
+# --------------------------------------------------------------------------- tracing
+
+def _as_scene(scene) -> LoadedScene:
+    return scene if isinstance(scene, LoadedScene) else load_scene(scene)
+
+
+def _branch_codes(branch) -> tuple[str, list[int], int, bool]:
+    """(label, per-split choices, default choice, tree) from the ``branch`` argument; a
+    choice is the kernel's BRANCH_* code, 0 reflect and 1 refract."""
+    if isinstance(branch, str):
+        if branch not in BRANCHES:
+            raise UserError(f"branch must be one of {', '.join(BRANCHES)} or a list of "
+                            f"'refract'/'reflect' per split, got {branch!r}")
+        return branch, [], int(branch != "reflect"), branch == "tree"
+    seq = list(branch)
+    bad = [b for b in seq if b not in ("refract", "reflect")]
+    if bad or not seq:
+        raise UserError(f"a branch sequence holds 'refract' or 'reflect' per split, got {seq!r}")
+    return ",".join(seq), [int(b == "refract") for b in seq], 1, False
+
+
+def _rays(origins, directions, wavelengths_nm):
+    """Origins (n, 3), directions (n, 3) and wavelengths (n,), broadcast against each other."""
+    o = np.atleast_2d(np.asarray(origins, np.float64))
+    d = np.atleast_2d(np.asarray(directions, np.float64))
+    lam = np.atleast_1d(np.asarray(wavelengths_nm, np.float64))
+    if o.shape[-1] != 3 or d.shape[-1] != 3 or o.ndim != 2 or d.ndim != 2 or lam.ndim != 1:
+        raise UserError("origins and directions are (n, 3) or one 3-vector; wavelengths a "
+                        "number or a list")
+    n = max(len(o), len(d), len(lam))
+    try:
+        return (np.broadcast_to(o, (n, 3)), np.broadcast_to(d, (n, 3)),
+                np.broadcast_to(lam, (n,)))
+    except ValueError:
+        raise UserError(f"{len(o)} origins, {len(d)} directions and {len(lam)} wavelengths do "
+                        "not broadcast (give one, or the same number of each)") from None
+
+
+class PathTracer:
+    """A scene packed once for the path kernel in one precision; trace many rays with it.
+
+    Parameters
+    ----------
+    scene : str, Path, dict or LoadedScene
+        Anything :func:`spectral.load_scene` takes.
+    precision : {"float32", "float64"}
+    device : str
+        Warp device.
+    ray_eps : float, optional
+        Offset off surfaces; default :data:`RAY_EPS` of the precision.
+    """
+
+    def __init__(self, scene, precision: str = "float32", device: str = "cpu",
+                 ray_eps: float | None = None):
+        if precision not in PRECISIONS:
+            raise UserError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
+        self.loaded = _as_scene(scene)
+        self.precision = precision
+        self.device = device
+        model = self.loaded.model
+        if precision == "float64" and any(isinstance(o, MeshObject) for o in model.objects):
+            raise UserError("precision float64 traces analytic shapes only (Warp's mesh BVH is "
+                            "float32); use precision float32 for scenes with meshes",
+                            source=self.loaded.source)
+        self._path, pack = _modules(precision)
+        from spectral.device.runtime import wp
+
+        self._wp = wp
+        self._float = np.float64 if precision == "float64" else np.float32
+        self._vec3 = wp.vec3d if precision == "float64" else wp.vec3
+        packed = pack.pack_scene(self.loaded, device=device, width=1, height=1)
+        packed.scene.ray_eps = RAY_EPS[precision] if ray_eps is None else float(ray_eps)
+        self.packed = packed
+        self._object_material = packed.object_materials
+        self._pack = pack
+        self._labels = self._material_labels()
+
+    def _material_labels(self) -> dict[int, str]:
+        """Packed material index → the material's name (``objects[i]`` for inline ones)."""
+        objs = self.loaded.model.objects
+
+        def name(i: int) -> str:
+            return objs[i].material if isinstance(objs[i].material, str) else f"objects[{i}]"
+
+        labels: dict[int, str] = {}
+        for i, mat in sorted(self._object_material.items()):  # meshes included
+            labels.setdefault(mat, name(i))
+        return labels
+
+    def start_media(self, origin) -> tuple[tuple[int, int, int, int], int]:
+        """The media around ``origin`` (outermost first), as the renderer finds the camera's."""
+        media, count = self._pack.media_around(self.loaded.model, self._object_material,
+                                               np.asarray(origin, float))
+        return tuple(int(media[k]) for k in range(4)), int(count)
+
+    def trace_raw(self, origins, directions, wavelengths_nm, max_events: int = 32,
+                  branch="refract", min_weight: float = 1e-6):
+        """Launch the path kernel on many rays.
+
+        Returns
+        -------
+        events : numpy.ndarray
+            Structured array (n_rays, max_events) of the kernel's ``PathEvent`` fields.
+        counts : numpy.ndarray
+            Events written per ray.
+        truncated : numpy.ndarray
+            bool per ray.
+        """
+        wp = self._wp
+        o, d, lam = _rays(origins, directions, wavelengths_nm)
+        n_rays = len(lam)
+        if not (np.all(np.isfinite(o)) and np.all(np.isfinite(d)) and np.all(np.isfinite(lam))):
+            raise UserError("origin, direction and wavelength must be finite numbers")
+        if np.any(np.linalg.norm(d, axis=1) == 0.0):
+            raise UserError("direction must not be the zero vector")
+        if np.any((lam < 360.0) | (lam > 830.0)):
+            raise UserError(f"wavelength must lie in 360-830 nm (the spectral grid), got "
+                            f"{float(lam[(lam < 360.0) | (lam > 830.0)][0]):g}")
+        if int(max_events) < 1:
+            raise UserError(f"max_events must be at least 1, got {max_events}")
+        _, choices, default, tree = _branch_codes(branch)
+        media = [self.start_media(p) for p in o]
+        dev = self.device
+        f = self._float
+        K = self._path
+        events = wp.zeros((n_rays, int(max_events)), dtype=K.PathEvent, device=dev)
+        counts = wp.zeros(n_rays, dtype=int, device=dev)
+        trunc = wp.zeros(n_rays, dtype=int, device=dev)
+        wp.launch(K.trace_path_events, n_rays, device=dev, inputs=[
+            self.packed.scene,
+            wp.array(o.astype(f), dtype=self._vec3, device=dev),
+            wp.array(d.astype(f), dtype=self._vec3, device=dev),
+            wp.array(lam.astype(f), dtype=wp.float64 if f is np.float64 else float, device=dev),
+            wp.array(np.array([m for m, _ in media], np.int32), dtype=wp.vec4i, device=dev),
+            wp.array(np.array([c for _, c in media], np.int32), dtype=int, device=dev),
+            wp.array(np.array(choices or [0], np.int32), dtype=int, device=dev),
+            len(choices), default, int(tree), float(min_weight), events, counts, trunc])
+        return events.numpy(), counts.numpy(), trunc.numpy().astype(bool)
+
+    def trace(self, origins, directions, wavelengths_nm, max_events: int = 32,
+              branch="refract", min_weight: float = 1e-6) -> list[RayPath]:
+        """Like :meth:`trace_raw`, as one :class:`RayPath` per ray."""
+        ev, counts, trunc = self.trace_raw(origins, directions, wavelengths_nm, max_events,
+                                           branch, min_weight)
+        label = _branch_codes(branch)[0]
+        o, d, lam = _rays(origins, directions, wavelengths_nm)
+        out = []
+        for r in range(len(counts)):
+            evs = [self._event(ev[r, k]) for k in range(counts[r])]
+            out.append(RayPath(evs, o[r].copy(), d[r] / np.linalg.norm(d[r]), float(lam[r]),
+                               self.precision, label, bool(trunc[r])))
+        return out
+
+    def _event(self, e) -> PathEvent:
+        vec = lambda name: np.array(e[name], dtype=np.float64)  # noqa: E731
+        mat = int(e["material"])
+        return PathEvent(kind=EVENT_KINDS[int(e["kind"])], point=vec("point"),
+                         direction_in=vec("d_in"), direction_out=vec("d_out"),
+                         normal=vec("normal"), n_in=float(e["n_i"]), n_out=float(e["n_t"]),
+                         fresnel=float(e["fresnel"]), weight=float(e["weight"]),
+                         material="" if mat < 0 else self._labels.get(mat, f"material {mat}"),
+                         parent=int(e["parent"]), depth=int(e["depth"]))
+
+
+def trace_paths(scene, origins, directions, wavelengths_nm, max_events: int = 32,
+                branch="refract", precision: str = "float32",
+                device: str = "cpu") -> list[RayPath]:
+    """The paths of many rays in one launch (origins, directions and wavelengths broadcast).
+
+    See :func:`trace_path` for the arguments.
+    """
+    return PathTracer(scene, precision, device).trace(origins, directions, wavelengths_nm,
+                                                      max_events, branch)
+
+
+def trace_path(scene, origin, direction, wavelength_nm: float, max_events: int = 32,
+               branch="refract", precision: str = "float32", device: str = "cpu") -> RayPath:
+    """The ordered events of one ray, computed by the renderer's Warp funcs.
+
+    Parameters
+    ----------
+    scene : str, Path, dict or LoadedScene
+        A built-in scene name, a TOML path, a scene dict or a loaded scene.
+    origin, direction : sequence of 3 floats
+        Where the ray starts (m) and where it goes (normalised here). The media around the
+        origin are found as the renderer finds the camera's.
+    wavelength_nm : float
+        Vacuum wavelength, 360-830 nm.
+    max_events : int
+        At most this many events; the path says ``truncated`` if it had more.
+    branch : {"refract", "reflect", "tree"} or sequence of them
+        At a split at glass follow the refracted ray, the reflected one, or both (the tree:
+        each event names its ``parent``; branches under weight 1e-6 are dropped). A sequence
+        such as ``["refract", "reflect", "refract"]`` chooses per split, then refracts.
+    precision : {"float32", "float64"}
+        float32 is the renderer's arithmetic; float64 the same source built in float64 (see
+        the module docstring).
+    device : str
+        Warp device.
+
+    Returns
+    -------
+    RayPath
+        A sequence of :class:`PathEvent`.
+
+    Examples
+    --------
+    >>> p = trace_path({"materials": {"g": {"kt": 1.0, "ior": 1.5}}, "objects": [
+    ...     {"type": "sphere", "radius": 1.0, "material": "g"}]}, (0, 0, 5), (0, 0, -1), 550.0)
+    >>> p.kinds, round(p[0].fresnel, 4)
+    (['refract', 'refract', 'escape'], 0.04)
+    """
+    return trace_paths(scene, [origin], [direction], [wavelength_nm], max_events, branch,
+                       precision, device)[0]

@@ -1,0 +1,120 @@
+"""Running units: a scene packed once on one device, and one kernel launch per unit.
+
+:class:`Runner` is what a thread pool (or a Dask worker process) keeps for a render: the
+packed scene and, per track, the kernel and the launch buffers of each worker thread. Its
+:meth:`Runner.run` turns a :class:`~spectral.render.plan.Unit` into float32 sums (a tile's
+XYZ sums for a camera track, a whole film for a photon batch) and the rays cast.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from spectral.errors import UserError
+from spectral.render.plan import RenderPlan, Unit
+from spectral.scene import LoadedScene
+
+
+@dataclass(frozen=True)
+class Job:
+    """Everything a worker needs to build a :class:`Runner`: small, sent with each task.
+
+    ``hook`` (optional, picklable) is called where the unit runs, as ``hook(unit)``, before
+    each unit: a place for fault injection in tests, nothing else. It is not part of
+    ``key``: a worker's cached runner serves jobs that differ only in their hook.
+    """
+
+    key: str               # identifies the render (plan and device); workers cache by it
+    model: object          # the validated spectral.scene.Scene
+    source: str
+    base_dir: str
+    plan: RenderPlan
+    device: str = "cpu"
+    hook: Callable[[Unit], None] | None = None
+
+    @property
+    def loaded(self) -> LoadedScene:
+        return LoadedScene(self.model, self.source, Path(self.base_dir))
+
+
+@dataclass(frozen=True)
+class UnitResult:
+    unit: Unit
+    values: np.ndarray     # float32: (h, w, 3) of the unit's region
+    rays: int
+    seconds: float         # time the launch took on its worker
+    triangles: int
+
+
+class Runner:
+    """The packed scene and kernels of one render on one device."""
+
+    def __init__(self, job: Job):
+        from spectral.device.runtime import check_device, wp  # noqa: I001  (quiet init first)
+        from spectral.device.pack import pack_scene
+
+        self.job = job
+        plan = job.plan
+        check_device(job.device)
+        self.packed = pack_scene(job.loaded, device=job.device, width=plan.width,
+                                 height=plan.height, seed=plan.seed)
+        if plan.track("light") is not None and self.packed.emitted_power <= 0.0:
+            raise UserError("light tracing needs a light that emits photons (point, spot, "
+                            "area or beam; a directional light does not)",
+                            source=job.loaded.source, field="lights")
+        self._kernels = []
+        for t in plan.tracks:
+            if t.photons:
+                from kernels.light_trace import trace_photons as kernel
+            else:
+                from kernels.whitted import render_whitted as kernel
+            wp.load_module(kernel.module, device=job.device)
+            self._kernels.append(kernel)
+        self._local = threading.local()  # launch buffers, one set per worker thread
+        self._wp = wp
+
+    def _buffers(self, track: int) -> tuple:
+        wp, dev, plan = self._wp, self.job.device, self.job.plan
+        bufs = getattr(self._local, "bufs", None)
+        if bufs is None:
+            bufs = self._local.bufs = {}
+        if track not in bufs:
+            t = plan.tracks[track]
+            if t.photons:
+                n = max(b - a for a, b in t.steps)
+                bufs[track] = (wp.zeros(plan.width * plan.height, dtype=wp.vec3, device=dev),
+                               wp.zeros(n, dtype=int, device=dev))
+            else:
+                n = max(w * h for _, _, w, h in t.regions)
+                bufs[track] = (wp.zeros(n, dtype=wp.vec3, device=dev),
+                               wp.zeros(n, dtype=int, device=dev))
+        return bufs[track]
+
+    def run(self, u: Unit) -> UnitResult:
+        """Launch unit ``u``; its float32 sums (a copy) and the rays it cast."""
+        wp, plan = self._wp, self.job.plan
+        t = plan.tracks[u.track]
+        sc, cam = self.packed.scene, self.packed.camera
+        out, rays_buf = self._buffers(u.track)
+        a, b = t.steps[u.step]
+        t0 = time.perf_counter()
+        if t.photons:
+            out.zero_()
+            rays_buf.zero_()
+            wp.launch(self._kernels[u.track], dim=b - a, device=self.job.device,
+                      inputs=[sc, cam, a, t.total, t.photon_mode, out, rays_buf])
+            values = out.numpy().reshape(plan.height, plan.width, 3).copy()
+            rays = int(rays_buf.numpy()[:b - a].sum())
+        else:
+            x, y, w, h = t.regions[u.slot]
+            wp.launch(self._kernels[u.track], dim=w * h, device=self.job.device,
+                      inputs=[sc, cam, x, y, w, a, b, t.total, out, rays_buf])
+            values = out.numpy()[:w * h].reshape(h, w, 3).copy()
+            rays = int(rays_buf.numpy()[:w * h].sum())
+        return UnitResult(u, values, rays, time.perf_counter() - t0, self.packed.n_triangles)
