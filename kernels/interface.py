@@ -30,7 +30,7 @@ from kernels.rng import STREAM_LOBE, event_rand
 from kernels.scene_query import (Hit, incident_normals, material_ior4, media_beyond,
                                  medium_top, mirror_reflectance4, offset_point)
 from kernels.spectra import Wavelengths
-from kernels.structs import SceneK
+from kernels.structs import MaterialK, SceneK
 
 
 @wp.struct
@@ -82,16 +82,9 @@ def mirror_direction(d: wp.vec3, ng: wp.vec3, ns: wp.vec3) -> wp.vec3:
 
 
 @wp.func
-def surface_event(sc: SceneK, hit: Hit, d: wp.vec3, media: wp.vec4i, count: int,
-                  wl: Wavelengths, thr: wp.vec4, seed: int, pixel: int, sample: int,
-                  branch: int, lobes: int) -> SurfaceEvent:
-    """The branches leaving ``hit`` for a ray along ``d`` with throughput ``thr``, inside
-    ``media`` (``count`` entries, innermost last), carrying ``wl``.
-
-    ``(seed, pixel, sample, branch)`` are the ray's random-number coordinates (STREAM_LOBE
-    of :mod:`kernels.rng`); ``lobes = 0`` follows a frosted lobe's ideal direction instead
-    of sampling it (the optics bench).
-    """
+def reflected_part(sc: SceneK, hit: Hit, d: wp.vec3, media: wp.vec4i, count: int,
+                   wl: Wavelengths, thr: wp.vec4) -> SurfaceEvent:
+    """The event as far as an opaque surface goes: normals, indices, the mirror branch."""
     ev = SurfaceEvent()
     m = sc.materials[hit.material]
     ng, ns, front = incident_normals(hit, d)
@@ -114,44 +107,67 @@ def surface_event(sc: SceneK, hit: Hit, d: wp.vec3, media: wp.vec4i, count: int,
     ev.t_media = media
     ev.t_count = count
     ev.terminates = 0
+    ev.kind = EVENT_ABSORB
     if m.kr > 0.0:
         ev.w_mirror = wp.cw_mul(thr, mirror_reflectance4(sc, m, cos_i, n_i, wl.lam))
+        ev.kind = EVENT_REFLECT
+    return ev
+
+
+@wp.func
+def frosted(sc: SceneK, m: MaterialK, ev: SurfaceEvent, t_dir: wp.vec3, seed: int, pixel: int,
+            sample: int, branch: int) -> wp.vec3:
+    """A sample of the frosted lobe around ``t_dir`` (STREAM_LOBE numbers), kept only if it
+    leaves on the far side."""
+    u1 = event_rand(seed, pixel, sample, STREAM_LOBE, branch, 0)
+    u2 = event_rand(seed, pixel, sample, STREAM_LOBE, branch, 1)
+    t2 = frost_lobe(t_dir, m.frost, u1, u2)
+    if wp.dot(t2, ev.ng) < 0.0:
+        return t2
+    return t_dir
+
+
+@wp.func
+def surface_event(sc: SceneK, hit: Hit, d: wp.vec3, media: wp.vec4i, count: int,
+                  wl: Wavelengths, thr: wp.vec4, seed: int, pixel: int, sample: int,
+                  branch: int, lobes: int) -> SurfaceEvent:
+    """The branches leaving ``hit`` for a ray along ``d`` with throughput ``thr``, inside
+    ``media`` (``count`` entries, innermost last), carrying ``wl``.
+
+    ``(seed, pixel, sample, branch)`` are the ray's random-number coordinates (STREAM_LOBE
+    of :mod:`kernels.rng`); ``lobes = 0`` follows a frosted lobe's ideal direction instead
+    of sampling it (the optics bench).
+    """
+    ev = reflected_part(sc, hit, d, media, count, wl, thr)
+    m = sc.materials[hit.material]
     if m.kt <= 0.0:  # opaque: a mirror reflects, anything else ends the ray here
-        ev.kind = EVENT_ABSORB
-        if m.kr > 0.0:
-            ev.kind = EVENT_REFLECT
         return ev
-    n_t, media_t, count_t = media_beyond(sc, hit, front, media, count, wl.lam)
+    n_t, media_t, count_t = media_beyond(sc, hit, ev.front != 0, media, count, wl.lam)
     ev.n_t = n_t
-    eta = wp.cw_div(n_t, n_i)
+    eta = wp.cw_div(n_t, ev.n_i)
     R = wp.vec4(0.0)
     fres = sc.fresnel_split != 0 and m.fresnel != 0
     if fres:
-        R = fresnel4(cos_i, eta)
+        R = fresnel4(ev.cos_i, eta)
         ev.w_fresnel = wp.cw_mul(thr, R) * m.kt
     ev.fresnel = R
-    terminates = int(0)
     if wl.terminated == 0 and is_dispersive(eta) != 0:
-        terminates = 1
-    ok, t_dir = refract_dir(d, ns, eta[0])
+        ev.terminates = 1
+    ok, t_dir = refract_dir(d, ev.ns, eta[0])
     if not ok:
         ev.kind = EVENT_TIR
         ev.fresnel = wp.vec4(1.0)
-        if not fres:  # the Kt share turns back: mirror direction, same medium
+        if fres:  # the Fresnel branch carries Kt; nothing is transmitted
+            ev.terminates = 0
+        else:  # the Kt share turns back: mirror direction, same medium
             ev.w_trans = wp.cw_mul(thr, wp.vec4(1.0) - R) * m.kt
-            ev.terminates = terminates
         return ev
     ev.kind = EVENT_SPLIT
     ev.w_trans = wp.cw_mul(thr, wp.vec4(1.0) - R) * m.kt
-    ev.terminates = terminates
-    ev.t_o = offset_point(hit.p, -ng, sc.ray_eps)
+    ev.t_o = offset_point(hit.p, -ev.ng, sc.ray_eps)
     ev.t_d = t_dir
     ev.t_media = media_t
     ev.t_count = count_t
     if m.frost > 0.0 and lobes != 0:
-        u1 = event_rand(seed, pixel, sample, STREAM_LOBE, branch, 0)
-        u2 = event_rand(seed, pixel, sample, STREAM_LOBE, branch, 1)
-        t2 = frost_lobe(t_dir, m.frost, u1, u2)
-        if wp.dot(t2, ng) < 0.0:  # a lobe sample must leave on the far side
-            ev.t_d = t2
+        ev.t_d = frosted(sc, m, ev, t_dir, seed, pixel, sample, branch)
     return ev

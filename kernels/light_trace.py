@@ -23,7 +23,7 @@ import warp as wp
 
 from kernels.codes import (BEAM_SLIT, CAMERA_ORTHOGRAPHIC, LIGHT_BEAM, LIGHT_POINT, LIGHT_RECT,
                            LIGHT_SPHERE, LIGHT_SPOT, N_HERO, PHOTONS_ALL)
-from kernels.interface import surface_event
+from kernels.interface import SurfaceEvent, surface_event
 from kernels.rng import PHOTON_BOUNCE, PHOTON_EMIT, rand01
 from kernels.scene_query import (absorption4, intersect_scene, max4, medium_top,
                                  offset_point, shadow_transmittance, surface_colour)
@@ -227,6 +227,34 @@ def choose_light(sc: SceneK, u: float):
 
 
 @wp.func
+def follow_event(ev: SurfaceEvent, w: wp.vec4, wl: Wavelengths, media: wp.vec4i, mc: int,
+                 u: float):
+    """One of the event's branches, chosen with the probability of its factor averaged over
+    the wavelengths carried; each wavelength's weight is corrected by its own factor over
+    that average, so every wavelength stays unbiased. (ok, origin, direction, weight, media,
+    count, wavelengths); ok False: absorbed."""
+    nw = float(N_HERO)
+    if wl.terminated != 0:
+        nw = 1.0
+    p_mirror = ev.w_mirror
+    p_fres = ev.w_fresnel
+    p_trans = ev.w_trans
+    q_m = (p_mirror[0] + p_mirror[1] + p_mirror[2] + p_mirror[3]) / nw
+    q_f = (p_fres[0] + p_fres[1] + p_fres[2] + p_fres[3]) / nw
+    q_t = (p_trans[0] + p_trans[1] + p_trans[2] + p_trans[3]) / nw
+    if u < q_m + q_f:  # mirror or Fresnel reflection: same direction, same medium
+        return True, ev.r_o, ev.r_d, wp.cw_mul(w, p_mirror + p_fres) / (q_m + q_f), media, mc, wl
+    if u < q_m + q_f + q_t:
+        wt = wp.cw_mul(w, p_trans) / q_t
+        wl_t = wl
+        if ev.terminates != 0:
+            wt = terminate_secondary(wt)
+            wl_t = with_terminated(wl, 1)
+        return True, ev.t_o, ev.t_d, wt, ev.t_media, ev.t_count, wl_t
+    return False, ev.r_o, ev.r_d, w, media, mc, wl
+
+
+@wp.func
 def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o0: wp.vec3,
                       d0: wp.vec3, w0: wp.vec4, wl0: Wavelengths, k: int, mode: int) -> int:
     o = o0
@@ -255,32 +283,9 @@ def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o
                            1)
         if (m.kd > 0.0 or m.ks > 0.0 or m.retro > 0.0) and (mode == PHOTONS_ALL or depth > 0):
             rays += deposit(sc, cam, film, m, hit.p, ev.ng, ev.ns, -d, hit.uv, lam, w)
-        nw = float(N_HERO)
-        if wl.terminated != 0:
-            nw = 1.0
-        p_mirror = ev.w_mirror
-        p_fres = ev.w_fresnel
-        p_trans = ev.w_trans
-        q_m = (p_mirror[0] + p_mirror[1] + p_mirror[2] + p_mirror[3]) / nw
-        q_f = (p_fres[0] + p_fres[1] + p_fres[2] + p_fres[3]) / nw
-        q_t = (p_trans[0] + p_trans[1] + p_trans[2] + p_trans[3]) / nw
-        u = rand01(sc.seed, k, PHOTON_BOUNCE + depth, 0)
-        if u < q_m + q_f:
-            # mirror or Fresnel reflection: same direction, same medium
-            qr = q_m + q_f
-            w = wp.cw_mul(w, p_mirror + p_fres) / qr
-            o = ev.r_o
-            d = ev.r_d
-        elif u < q_m + q_f + q_t:
-            w = wp.cw_mul(w, p_trans) / q_t
-            if ev.terminates != 0:
-                w = terminate_secondary(w)
-                wl = with_terminated(wl, 1)
-            o = ev.t_o
-            d = ev.t_d
-            media = ev.t_media
-            mc = ev.t_count
-        else:
+        ok, o, d, w, media, mc, wl = follow_event(ev, w, wl, media, mc,
+                                                  rand01(sc.seed, k, PHOTON_BOUNCE + depth, 0))
+        if not ok:
             return rays  # absorbed, or ended at a diffuse surface (diffuse lit only by lights)
         if depth >= 3:
             q = wp.clamp(max4(w) / wp.max(w_start, 1.0e-30), 0.05, 1.0)

@@ -31,7 +31,7 @@ import warp as wp
 
 from kernels.codes import (EVENT_ABSORB, EVENT_ESCAPE, EVENT_REFLECT, EVENT_REFRACT,
                            EVENT_SPLIT)
-from kernels.interface import surface_event
+from kernels.interface import SurfaceEvent, surface_event
 from kernels.scene_query import absorption4, intersect_scene, material_ior4, medium_top
 from kernels.spectra import single_wavelength
 from kernels.structs import SceneK
@@ -118,6 +118,32 @@ def pick_branch(b: int, refl: PathRay, refr: PathRay) -> PathRay:
     return refr
 
 
+@wp.func
+def push_split(events: wp.array2d(dtype=PathEvent), r: int, stack: wp.array(dtype=PathRay),
+               n: int, ne: int, cut: int, ray: PathRay, material: int, p: wp.vec3,
+               ev: SurfaceEvent, refl: PathRay, refr: PathRay, choice: int, tree: int,
+               min_weight: float):
+    """Record and follow the chosen branch of a split, or in tree mode every branch above
+    ``min_weight``; the reflected one is pushed first, so the refracted one is walked first.
+    Returns the stack size, the event count and whether anything was cut."""
+    cap = events.shape[1]
+    for b in range(2):
+        child = pick_branch(b, refl, refr)
+        wanted = b == choice
+        if tree != 0:
+            wanted = child.w > min_weight
+        if wanted and (ne >= cap or n >= PATH_STACK):
+            cut = 1
+        elif wanted:
+            child.parent = ne
+            events[r, ne] = path_event(b, ray, material, p, child.d, ev.ns, ev.n_i[0],
+                                       ev.n_t[0], ev.fresnel[0], child.w)
+            ne += 1  # kind b: the branch (EVENT_REFLECT 0, EVENT_REFRACT 1)
+            stack[n] = child
+            n += 1
+    return n, ne, cut
+
+
 @wp.kernel
 def trace_path_events(sc: SceneK, origins: wp.array(dtype=wp.vec3),
                       dirs: wp.array(dtype=wp.vec3), lam_nm: wp.array(dtype=float),
@@ -170,20 +196,7 @@ def trace_path_events(sc: SceneK, origins: wp.array(dtype=wp.vec3),
         refr = path_ray(ev.t_o, ev.t_d, ev.w_trans[0], ev.t_media, ev.t_count, ray.depth + 1,
                         ne, ray.splits + 1)
         choice = split_choice(choices, n_choices, ray.splits, default_branch)
-        # Tree mode pushes the reflected branch first, so the refracted one is walked first.
-        for b in range(2):
-            child = pick_branch(b, refl, refr)
-            wanted = b == choice
-            if tree != 0:
-                wanted = child.w > min_weight
-            if wanted and (ne >= cap or n >= PATH_STACK):
-                cut = 1
-            elif wanted:
-                child.parent = ne
-                events[r, ne] = path_event(b, ray, hit.material, hit.p, child.d, ev.ns,
-                                           ev.n_i[0], ev.n_t[0], ev.fresnel[0], child.w)
-                ne += 1  # kind b: the branch (EVENT_REFLECT 0, EVENT_REFRACT 1)
-                stack[n] = child
-                n += 1
+        n, ne, cut = push_split(events, r, stack, n, ne, cut, ray, hit.material, hit.p, ev,
+                                refl, refr, choice, tree, min_weight)
     counts[r] = ne
     truncated[r] = int(n > 0 or cut != 0)

@@ -18,12 +18,12 @@ import warp as wp
 
 from kernels.camera import camera_ray, filter_offset
 from kernels.codes import BG_CONSTANT, BG_IMAGE, CAMERA_THIN_LENS, LIGHT_RECT, LIGHT_SPHERE
-from kernels.interface import surface_event
+from kernels.interface import SurfaceEvent, surface_event
 from kernels.lights import light_samples, sample_light
 from kernels.rng import (CAMERA_LENS_U, CAMERA_LENS_V, CAMERA_WAVELENGTH, PIXEL_ROT_LAMBDA,
                          PIXEL_ROT_X, PIXEL_ROT_Y, PIXEL_SLOT, R2_A1, R2_A2, STREAM_LIGHT,
                          event_rand, hash4, lattice1, light_index, rand01, stratified1)
-from kernels.scene_query import (absorption4, image_rgb, incident_normals, intersect_scene,
+from kernels.scene_query import (Hit, absorption4, image_rgb, incident_normals, intersect_scene,
                                  max4, medium_top, offset_point, rgb_spectrum,
                                  shadow_transmittance, surface_colour)
 from kernels.shading import reflection_model, retro_cos_p
@@ -106,6 +106,44 @@ def push_branch(n: int, so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3)
 
 
 @wp.func
+def hit_radiance(sc: SceneK, hit: Hit, d: wp.vec3, lam: wp.vec4, plen: float, pixel: int,
+                 sample: int, branch: int):
+    """The local terms of eq. (11) at a hit, per unit throughput: the emitted spectrum and its
+    scale (0 for a surface that does not emit towards the ray), ambient plus the direct
+    light of eq. (4)/(5), and the shadow rays cast."""
+    m = sc.materials[hit.material]
+    ng, ns, front = incident_normals(hit, d)
+    Le = wp.vec4(0.0)
+    scale = float(0.0)
+    if m.emit >= 0 and (hit.light < 0 or front):
+        Le = spectrum4(sc.spectra, m.emit, lam)
+        scale = m.emit_scale
+    C = surface_colour(sc, m, hit.uv, lam)
+    Ll, rays = local_shading(sc, m, hit.p, ng, ns, -d, C, lam, plen, pixel, sample, branch)
+    return Le, scale, Ll, rays
+
+
+@wp.func
+def push_event(n: int, so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3),
+               st: wp.array(dtype=wp.vec4), smed: wp.array(dtype=wp.vec4i),
+               sint: wp.array(dtype=wp.vec3i), slen: wp.array(dtype=float), ev: SurfaceEvent,
+               media: wp.vec4i, state: wp.vec3i, plen: float, min_contrib: float) -> int:
+    """Push the event's branches (mirror, Fresnel reflection, transmission, in that order);
+    zero weights are never pushed, so an opaque surface adds its mirror at most."""
+    n = push_branch(n, so, sd, st, smed, sint, slen, ev.r_o, ev.r_d, ev.w_mirror, media,
+                    state, plen, min_contrib)
+    n = push_branch(n, so, sd, st, smed, sint, slen, ev.r_o, ev.r_d, ev.w_fresnel, media,
+                    state, plen, min_contrib)
+    w_t = ev.w_trans
+    single_t = state[2]
+    if ev.terminates != 0:
+        w_t = terminate_secondary(w_t)
+        single_t = 1
+    return push_branch(n, so, sd, st, smed, sint, slen, ev.t_o, ev.t_d, w_t, ev.t_media,
+                       wp.vec3i(state[0], ev.t_count, single_t), plen, min_contrib)
+
+
+@wp.func
 def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, wl: Wavelengths, pixel: int,
                   sample: int, so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3),
                   st: wp.array(dtype=wp.vec4), smed: wp.array(dtype=wp.vec4i),
@@ -147,31 +185,16 @@ def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, wl: Wavelengths, pixel: 
             continue
         thr = wp.cw_mul(thr, absorption4(sc, cur, lam, hit.t))
         plen = slen[n] + hit.t
-        m = sc.materials[hit.material]
-        ng, ns, front = incident_normals(hit, d)
-        v = -d
-        if m.emit >= 0 and (hit.light < 0 or front):
-            L += wp.cw_mul(thr, spectrum4(sc.spectra, m.emit, lam)) * m.emit_scale
-        C = surface_colour(sc, m, hit.uv, lam)
-        Ll, lr = local_shading(sc, m, hit.p, ng, ns, v, C, lam, plen, pixel, sample, branch)
+        Le, scale, Ll, lr = hit_radiance(sc, hit, d, lam, plen, pixel, sample, branch)
+        L += wp.cw_mul(thr, Le) * scale
         L += wp.cw_mul(thr, Ll)
         rays += lr
         if depth >= sc.max_depth:
             continue
         ev = surface_event(sc, hit, d, media, mc, with_terminated(wl, single), thr, sc.seed,
                            pixel, sample, branch, 1)
-        # Zero weights are never pushed, so an opaque surface adds its mirror at most.
-        n = push_branch(n, so, sd, st, smed, sint, slen, ev.r_o, ev.r_d, ev.w_mirror, media,
-                        wp.vec3i(depth + 1, mc, single), plen, sc.min_contrib)
-        n = push_branch(n, so, sd, st, smed, sint, slen, ev.r_o, ev.r_d, ev.w_fresnel, media,
-                        wp.vec3i(depth + 1, mc, single), plen, sc.min_contrib)
-        w_t = ev.w_trans
-        single_t = single
-        if ev.terminates != 0:
-            w_t = terminate_secondary(w_t)
-            single_t = 1
-        n = push_branch(n, so, sd, st, smed, sint, slen, ev.t_o, ev.t_d, w_t, ev.t_media,
-                        wp.vec3i(depth + 1, ev.t_count, single_t), plen, sc.min_contrib)
+        state = wp.vec3i(depth + 1, mc, single)
+        n = push_event(n, so, sd, st, smed, sint, slen, ev, media, state, plen, sc.min_contrib)
     return L, rays
 
 

@@ -108,10 +108,11 @@ def render(scene, *, integrator: str | None = None, spp: int | None = None,
            hook=None) -> RenderResult:
     """Render ``scene`` as its ``[render]`` table says, with keyword overrides.
 
+    ``scene`` is a :class:`~spectral.scene.LoadedScene`, a TOML path, a built-in name or a
+    dict (``overrides`` merged into it before validation).
+
     Parameters
     ----------
-    scene
-        A :class:`~spectral.scene.LoadedScene`, a TOML path, a built-in name or a dict.
     integrator
         ``"whitted"`` (backward), ``"light"`` (forward) or ``"both"`` (their sum, each path
         counted once); default the scene's.
@@ -136,9 +137,9 @@ def render(scene, *, integrator: str | None = None, spp: int | None = None,
     distributed, client, scheduler, workers
         Run the units as tasks on Dask: ``client``, a ``scheduler`` address, or a
         LocalCluster of ``workers`` processes (``distributed=True`` alone starts one).
-    stop
-        A :class:`~spectral.render.driver.StopSignal` to stop the render from another thread;
-        SIGINT and SIGTERM stop it too (from the main thread).
+    stop, hook
+        A :class:`~spectral.render.driver.StopSignal` to stop the render from another thread
+        (SIGINT and SIGTERM stop it too); ``hook(unit)`` runs before each unit (tests).
 
     Returns
     -------
@@ -148,42 +149,19 @@ def render(scene, *, integrator: str | None = None, spp: int | None = None,
     loaded = scene if isinstance(scene, LoadedScene) else load_scene(scene, overrides)
     s = _settings(loaded, integrator, spp, photons, size, seed)
     loaded = _for_integrator(loaded, s["integrator"])
-    for name, v in (("spp_per_pass", spp_per_pass), ("photon_batch", photon_batch),
-                    ("tile", tile)):
-        if v is not None:
-            _positive_int(name, v)
-    if time_budget is not None and not (math.isfinite(time_budget) and time_budget > 0):
-        raise ParameterError("time_budget", time_budget, "a number of seconds > 0")
-    if not (math.isfinite(checkpoint_every) and checkpoint_every >= 0):
-        raise ParameterError("checkpoint_every", checkpoint_every, "a number of seconds >= 0")
+    _check_options(tile, spp_per_pass, photon_batch, time_budget, checkpoint_every)
     t0 = time.perf_counter()
     executor = _executor(distributed, client, scheduler, workers, threads)
-    default_tile = (auto_tile(s["width"], s["height"], executor.workers)
-                    if executor.distributed else TILE)
-    digest = scene_hash(loaded)
-
-    def make(saved_tile):
-        return make_plan(s["width"], s["height"], integrator=s["integrator"], spp=s["spp"],
-                         photons=s["photons"], seed=s["seed"],
-                         tile=saved_tile or tile or default_tile, scene_hash=digest,
-                         spp_per_pass=spp_per_pass, photon_batch=photon_batch)
-
     try:
-        plan, prog, before, resumed = _start(checkpoint, resume, make, device)
-        name = loaded.model.scene.name or loaded.source
+        plan, prog, before, resumed = _start(checkpoint, resume, _planner(
+            loaded, s, tile, spp_per_pass, photon_batch, executor), device)
         ckp = Checkpointer(Path(checkpoint) if checkpoint is not None else None,
-                           checkpoint_every, device, name, before, t0, t0)
+                           checkpoint_every, device, loaded.model.scene.name or loaded.source,
+                           before, t0, t0)
         outcome = None
         if not prog.complete:
             executor.start(make_job(loaded, plan, device, hook))
-            bars = Bars(plan, prog, progress, name)
-            try:
-                with stop or StopSignal() as sig:
-                    outcome = drive(prog, executor, budget=Budget(time_budget, plan,
-                                                                  executor.workers),
-                                    bars=bars, checkpointer=ckp, stop=sig)
-            finally:
-                bars.close()
+            outcome = _drive(plan, prog, executor, ckp, time_budget, progress, stop)
     finally:
         executor.close()
     extra = {"integrator": plan.integrator, "device": device,
@@ -195,6 +173,43 @@ def render(scene, *, integrator: str | None = None, spp: int | None = None,
     if checkpoint is not None:
         extra.update(checkpoint=str(checkpoint), resumed=resumed)
     return assemble(loaded, plan, prog, ckp.elapsed(), outcome, extra)
+
+
+def _check_options(tile, spp_per_pass, photon_batch, time_budget, checkpoint_every) -> None:
+    for name, v in (("spp_per_pass", spp_per_pass), ("photon_batch", photon_batch),
+                    ("tile", tile)):
+        if v is not None:
+            _positive_int(name, v)
+    if time_budget is not None and not (math.isfinite(time_budget) and time_budget > 0):
+        raise ParameterError("time_budget", time_budget, "a number of seconds > 0")
+    if not (math.isfinite(checkpoint_every) and checkpoint_every >= 0):
+        raise ParameterError("checkpoint_every", checkpoint_every, "a number of seconds >= 0")
+
+
+def _planner(loaded: LoadedScene, s: dict, tile, spp_per_pass, photon_batch, executor):
+    """A function of the tile size (a checkpoint's, or None) that makes the render's plan."""
+    default_tile = (auto_tile(s["width"], s["height"], executor.workers)
+                    if executor.distributed else TILE)
+    digest = scene_hash(loaded)
+
+    def make(saved_tile):
+        return make_plan(s["width"], s["height"], integrator=s["integrator"], spp=s["spp"],
+                         photons=s["photons"], seed=s["seed"],
+                         tile=saved_tile or tile or default_tile, scene_hash=digest,
+                         spp_per_pass=spp_per_pass, photon_batch=photon_batch)
+
+    return make
+
+
+def _drive(plan, prog: Progress, executor, ckp: Checkpointer, time_budget, progress: bool,
+           stop: StopSignal | None):
+    bars = Bars(plan, prog, progress, ckp.scene_name)
+    try:
+        with stop or StopSignal() as sig:
+            return drive(prog, executor, budget=Budget(time_budget, plan, executor.workers),
+                         bars=bars, checkpointer=ckp, stop=sig)
+    finally:
+        bars.close()
 
 
 def assemble(loaded: LoadedScene, plan, prog: Progress, seconds: float, outcome,
