@@ -28,8 +28,9 @@ from kernels.rng import PHOTON_BOUNCE, PHOTON_EMIT, rand01
 from kernels.scene_query import (absorption4, intersect_scene, max4, medium_top,
                                  offset_point, shadow_transmittance, surface_colour)
 from kernels.shading import phong_cos_p, retro_cos_p
-from kernels.spectra import (LAMBDA_MIN, N_LAMBDA, Wavelengths, cmf_at, spectrum4,
-                             terminate_secondary, with_terminated)
+from kernels.spectra import (LAMBDA_MIN, N_LAMBDA, Wavelengths, cmf_at, companion_u,
+                             make_wavelengths, spectrum4, terminate_secondary,
+                             with_terminated)
 from kernels.structs import CameraK, LightK, MaterialK, SceneK
 
 wp.set_module_options({"enable_backward": False})  # no gradients of a render
@@ -62,17 +63,10 @@ def sample_photon_wavelengths(sc: SceneK, light: int, u: float) -> Wavelengths:
     lam = wp.vec4(0.0)
     pdf = wp.vec4(0.0)
     for i in range(N_HERO):
-        ui = u + float(i) * 0.25
-        if ui >= 1.0:
-            ui -= 1.0
-        l, p = sample_bin(sc.light_cdf, light, ui)
+        l, p = sample_bin(sc.light_cdf, light, companion_u(u, i))
         lam[i] = l
         pdf[i] = p
-    wl = Wavelengths()
-    wl.lam = lam
-    wl.pdf = pdf
-    wl.terminated = 0
-    return wl
+    return make_wavelengths(lam, pdf)
 
 
 @wp.func

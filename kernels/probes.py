@@ -3,9 +3,14 @@
 import warp as wp
 
 from kernels.geometry import hit_lens, hit_prism, hit_sphere, no_hit
+from kernels.interface import SurfaceEvent, surface_event
+from kernels.light_trace import follow_event
 from kernels.optics import fresnel_conductor, fresnel_dielectric, ior_at, refract_dir
+from kernels.rng import event_dims, event_rand, light_index
+from kernels.scene_query import intersect_scene
 from kernels.shading import reflection_model
-from kernels.spectra import sample_wavelengths, visible_pdf
+from kernels.spectra import make_wavelengths, sample_wavelengths, visible_pdf
+from kernels.structs import SceneK
 
 
 @wp.kernel
@@ -79,3 +84,46 @@ def probe_mesh_rays(mesh: wp.uint64, o: wp.array(dtype=wp.vec3), d: wp.array(dty
     t[i] = -1.0
     if q.result:
         t[i] = q.t
+
+
+@wp.kernel
+def probe_surface_event(sc: SceneK, o: wp.array(dtype=wp.vec3), d: wp.array(dtype=wp.vec3),
+                        lam: wp.array(dtype=wp.vec4), media: wp.array(dtype=wp.vec4i),
+                        count: wp.array(dtype=int), lobes: int,
+                        out: wp.array(dtype=SurfaceEvent), found: wp.array(dtype=int)):
+    """The surface event at the first hit of each ray (unit throughput, nothing terminated)."""
+    i = wp.tid()
+    hit = intersect_scene(sc, o[i], d[i], 1.0e30)
+    found[i] = hit.found
+    if hit.found != 0:
+        wl = make_wavelengths(lam[i], wp.vec4(1.0))
+        out[i] = surface_event(sc, hit, d[i], media[i], count[i], wl, wp.vec4(1.0), sc.seed, i,
+                               0, 1, lobes)
+
+
+@wp.kernel
+def probe_follow_event(ev: wp.array(dtype=SurfaceEvent), lam: wp.vec4, u: wp.array(dtype=float),
+                       alive: wp.array(dtype=int), w_out: wp.array(dtype=wp.vec4),
+                       d_out: wp.array(dtype=wp.vec3), count_out: wp.array(dtype=int)):
+    """The light tracer's choice among the event's branches for each u (unit weight)."""
+    j = wp.tid()
+    wl = make_wavelengths(lam, wp.vec4(1.0))
+    ok, o, dd, w, media, mc, wl2 = follow_event(ev[0], wp.vec4(1.0), wl,
+                                                wp.vec4i(-1, -1, -1, -1), 0, u[j])
+    alive[j] = int(ok)
+    w_out[j] = w
+    d_out[j] = dd
+    count_out[j] = mc
+
+
+@wp.kernel
+def probe_event_dims(stream: wp.array(dtype=int), branch: wp.array(dtype=int),
+                     light: wp.array(dtype=int), k: wp.array(dtype=int),
+                     axis: wp.array(dtype=int), dims: wp.array(dtype=wp.vec2i),
+                     u: wp.array(dtype=float)):
+    """The hash inputs of an event-stream number (light samples use light_index), and the
+    number itself for pixel 0, sample 0, seed 0."""
+    i = wp.tid()
+    index = light_index(light[i], k[i], axis[i])
+    dims[i] = event_dims(stream[i], branch[i], index)
+    u[i] = event_rand(0, 0, 0, stream[i], branch[i], index)

@@ -29,8 +29,7 @@ doi:10.1145/358876.358882.
 
 import warp as wp
 
-from kernels.codes import (EVENT_ABSORB, EVENT_ESCAPE, EVENT_REFLECT, EVENT_REFRACT,
-                           EVENT_SPLIT)
+from kernels.codes import EVENT_ABSORB, EVENT_ESCAPE, EVENT_REFLECT, EVENT_SPLIT
 from kernels.interface import SurfaceEvent, surface_event
 from kernels.scene_query import absorption4, intersect_scene, material_ior4, medium_top
 from kernels.spectra import single_wavelength

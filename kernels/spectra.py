@@ -67,15 +67,32 @@ def visible_sample(u: float) -> float:
 
 
 @wp.func
+def companion_u(u: float, i: int) -> float:
+    """Wavelength i's number: the hero's u rotated by i/N_HERO (mod 1), so the four are
+    evenly spread over the sampling domain (Wilkie et al. 2014)."""
+    ui = u + float(i) * (1.0 / float(N_HERO))
+    if ui >= 1.0:
+        ui -= 1.0
+    return ui
+
+
+@wp.func
 def sample_wavelengths(u: float) -> wp.vec4:
     """Hero λ from u, companions at u + i/4 (mod 1) in the sampling domain."""
     l = wp.vec4(0.0)
     for i in range(N_HERO):
-        ui = u + float(i) * 0.25
-        if ui >= 1.0:
-            ui -= 1.0
-        l[i] = visible_sample(ui)
+        l[i] = visible_sample(companion_u(u, i))
     return l
+
+
+@wp.func
+def make_wavelengths(lam: wp.vec4, pdf: wp.vec4) -> Wavelengths:
+    """Wavelengths as drawn (none terminated)."""
+    wl = Wavelengths()
+    wl.lam = lam
+    wl.pdf = pdf
+    wl.terminated = 0
+    return wl
 
 
 @wp.func
@@ -85,30 +102,20 @@ def sample_visible(u: float) -> Wavelengths:
     pdf = wp.vec4(0.0)
     for i in range(N_HERO):
         pdf[i] = visible_pdf(lam[i])
-    wl = Wavelengths()
-    wl.lam = lam
-    wl.pdf = pdf
-    wl.terminated = 0
-    return wl
+    return make_wavelengths(lam, pdf)
 
 
 @wp.func
 def single_wavelength(lam_nm: float) -> Wavelengths:
     """One wavelength in every slot (the optics bench's rays): n(λ) is the same in all four,
     so no interface is dispersive for it and nothing is ever terminated."""
-    wl = Wavelengths()
-    wl.lam = wp.vec4(lam_nm)
-    wl.pdf = wp.vec4(1.0)
-    wl.terminated = 0
-    return wl
+    return make_wavelengths(wp.vec4(lam_nm), wp.vec4(1.0))
 
 
 @wp.func
 def with_terminated(wl: Wavelengths, terminated: int) -> Wavelengths:
     """``wl`` with the companions' state set (a Whitted branch keeps its own)."""
-    out = Wavelengths()
-    out.lam = wl.lam
-    out.pdf = wl.pdf
+    out = make_wavelengths(wl.lam, wl.pdf)
     out.terminated = terminated
     return out
 

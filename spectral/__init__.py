@@ -16,6 +16,8 @@ Code map: ``physics`` (numpy reference optics, dispersion, glasses, spectra, col
 
 from __future__ import annotations
 
+import importlib
+
 from spectral.errors import ParameterError, SceneError, UserError
 
 __all__ = ["load_scene", "render", "raster", "trace_path", "trace_paths", "UserError",
@@ -32,8 +34,6 @@ _LAZY = {
 
 def __getattr__(name: str):
     if name in _LAZY:
-        import importlib
-
         mod, attr = _LAZY[name]
         return getattr(importlib.import_module(mod), attr)
     raise AttributeError(f"module 'spectral' has no attribute {name!r}")

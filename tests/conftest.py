@@ -8,8 +8,6 @@
 
 from __future__ import annotations
 
-import pytest
-
 
 def pytest_addoption(parser):
     parser.addoption("--verify-fp", action="store_true", default=False,

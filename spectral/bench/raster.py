@@ -13,10 +13,12 @@ this kind of machine; its figures are quoted, not re-measured, so compare ratios
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import resource
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -40,9 +42,6 @@ def _rss_mib() -> float:
 def machine_parallelism(threads: int) -> float:
     """How much faster ``threads`` threads of plain compute (SHA-256, which releases the GIL)
     run than one: what this machine grants right now, to read the scaling figures against."""
-    import hashlib
-    from concurrent.futures import ThreadPoolExecutor
-
     data = b"\0" * (48 << 20)
     t = time.perf_counter()
     hashlib.sha256(data).digest()

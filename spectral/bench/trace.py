@@ -53,7 +53,7 @@ def mesh_scene(subdivisions: int = 6) -> dict:
     return data
 
 
-def main(argv: list[str]) -> int:
+def _parse(argv: list[str]):
     p = argparse.ArgumentParser(prog="spectral bench trace", description=__doc__)
     p.add_argument("--runs", type=int, default=3)
     p.add_argument("--size", type=int, default=512)
@@ -69,6 +69,40 @@ def main(argv: list[str]) -> int:
     a = p.parse_args(argv)
     if a.quick:
         a.size, a.runs = 256, 1
+    return a
+
+
+def _peers(a, ours: float, samples: int) -> None:
+    print("\nS1 against the peers (BENCHMARKS.md figures, this kind of machine; "
+          "ratio > 1: we are faster):")
+    for name, sec in quoted("s1").items():
+        print(f"  {name:30s} {sec:6.2f} s   ratio {sec / ours * (samples / 4194304):5.2f}")
+    if not a.peers:
+        return
+    rec = run_peer("mi_s1.py", ["llvm_ad_spectral"], "~/.venvs/peer-mi",
+                   {"ANCHOR_RES": str(a.size), "ANCHOR_SPP": str(a.spp)}, a.peers_dir)
+    if rec is None:
+        print("  Mitsuba 3 (side by side): not available (python3 -m venv ~/.venvs/peer-mi "
+              "&& ~/.venvs/peer-mi/bin/pip install mitsuba numpy pillow)")
+    else:
+        print(f"  Mitsuba 3 llvm_ad_spectral, this run: {rec['median_s']:.3f} s  "
+              f"ratio {rec['median_s'] / ours:.2f}")
+
+
+def _memory() -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "spectral", "render", "whitted", "--size",
+                        "3840x2160", "--spp", "2", "-o", str(Path(tmp) / "4k.png"),
+                        "--quiet"], check=True, capture_output=True)
+        child = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    print(f"3840x2160 S1 render (2 spp, written to PNG/NPY/JSON) in a child process: "
+          f"{time.perf_counter() - t0:.1f} s, peak RSS {child:.0f} MiB for the whole process "
+          f"(target: < 1 GiB beyond the scene)")
+
+
+def main(argv: list[str]) -> int:
+    a = _parse(argv)
     n_all = default_threads()
     size = (a.size, a.size)
     samples = a.size * a.size * a.spp
@@ -86,31 +120,10 @@ def main(argv: list[str]) -> int:
         if n_all > 1:
             print(f"{'':32s} scaling {n_all} threads / 1: "
                   f"{rows[(label, 1)] / rows[(label, n_all)]:.2f}x (target >= 1.8x)")
-    ours = rows[("S1 whitted", n_all)]
-    print("\nS1 against the peers (BENCHMARKS.md figures, this kind of machine; "
-          "ratio > 1: we are faster):")
-    for name, sec in quoted("s1").items():
-        print(f"  {name:30s} {sec:6.2f} s   ratio {sec / ours * (samples / 4194304):5.2f}")
-    if a.peers:
-        rec = run_peer("mi_s1.py", ["llvm_ad_spectral"], "~/.venvs/peer-mi",
-                       {"ANCHOR_RES": str(a.size), "ANCHOR_SPP": str(a.spp)}, a.peers_dir)
-        if rec is None:
-            print("  Mitsuba 3 (side by side): not available (python3 -m venv ~/.venvs/peer-mi "
-                  "&& ~/.venvs/peer-mi/bin/pip install mitsuba numpy pillow)")
-        else:
-            print(f"  Mitsuba 3 llvm_ad_spectral, this run: {rec['median_s']:.3f} s  "
-                  f"ratio {rec['median_s'] / rows[('S1 whitted', n_all)]:.2f}")
+    _peers(a, rows[("S1 whitted", n_all)], samples)
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"\npeak resident memory: {rss:.0f} MiB")
     if a.memory:
-        with tempfile.TemporaryDirectory() as tmp:
-            t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "spectral", "render", "whitted", "--size",
-                            "3840x2160", "--spp", "2", "-o", str(Path(tmp) / "4k.png"),
-                            "--quiet"], check=True, capture_output=True)
-            child = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
-        print(f"3840x2160 S1 render (2 spp, written to PNG/NPY/JSON) in a child process: "
-              f"{time.perf_counter() - t0:.1f} s, peak RSS {child:.0f} MiB for the whole process "
-              f"(target: < 1 GiB beyond the scene)")
+        _memory()
     sys.stdout.flush()
     return 0

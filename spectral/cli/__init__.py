@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import re
+from importlib.metadata import PackageNotFoundError, version
 import sys
 import warnings
 
@@ -37,8 +38,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
     try:
         return version("spectral-tracer")
     except PackageNotFoundError:

@@ -11,6 +11,7 @@ import re
 
 from spectral.cli.registry import command
 from spectral.errors import UserError
+from spectral.raster import raster, save_png
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -49,8 +50,6 @@ def _add(p: argparse.ArgumentParser) -> None:
 
 @command("raster", "rasterize a mesh or scene with flat, Gouraud or Phong shading", _add)
 def _run(args) -> int:
-    from spectral.raster import raster, save_png
-
     if args.ssaa < 1 or args.ssaa > 16:
         raise UserError(f"--ssaa must be 1..16 (got {args.ssaa})")
     if args.threads is not None and args.threads < 1:

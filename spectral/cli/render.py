@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
 from pathlib import Path
 
 from spectral.cli.registry import command
 from spectral.errors import UserError
+from spectral.render import render
+from spectral.render.animation import render_animation
+from spectral.scene import load_scene
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -90,8 +94,6 @@ FLAGS = {"spp": "--spp", "size": "--size", "seed": "--seed", "threads": "--threa
 @command("render", "render a scene (Whitted backward tracing; light tracing where the scene "
          "asks for it)", _add, flags=FLAGS)
 def _run(args) -> int:
-    from spectral.scene import load_scene
-
     overrides = {}
     if args.exposure is not None:
         overrides.setdefault("render", {})["exposure_stops"] = args.exposure
@@ -105,8 +107,6 @@ def _run(args) -> int:
     report = sys.stderr if args.quiet else sys.stdout
     if args.frames or args.sweep:
         return _animation(args, scene, out, report)
-    from spectral.render import render
-
     ckpt = None
     if args.checkpoint is not None or args.resume:
         ckpt = Path(args.checkpoint) if args.checkpoint else out.with_suffix(".ckpt")
@@ -130,8 +130,6 @@ def _run(args) -> int:
 
 def exit_status(signal_name: str | None) -> int:
     """0, or 128 + the signal's number for a render a signal stopped (130, 143)."""
-    import signal
-
     if signal_name in ("SIGINT", "SIGTERM"):
         return 128 + int(getattr(signal, signal_name))
     return 0
@@ -145,8 +143,6 @@ def _animation(args, scene, out: Path, report) -> int:
         raise UserError("--checkpoint/--resume apply to a still render, not to --frames")
     if args.time_budget is not None:
         raise UserError("--time applies to a still render, not to --frames")
-    from spectral.render.animation import render_animation
-
     def shown(i, path):
         if not args.quiet:
             print(f"frame {i + 1}/{args.frames}: {path}", file=sys.stdout)

@@ -5,12 +5,11 @@ from __future__ import annotations
 import json
 
 from spectral.cli.registry import command
+from spectral.scene import builtin, json_schema, load_scene, summary
 
 
 @command("scenes", "list the built-in scenes with a one-line description each")
 def _run_scenes(args) -> int:
-    from spectral.scene import builtin
-
     names = builtin.names()
     width = max(len(n) for n in names)
     for n in names:
@@ -21,8 +20,6 @@ def _run_scenes(args) -> int:
 @command("validate", "load and validate a scene file or built-in scene, print a summary",
          lambda p: p.add_argument("scene", help="a TOML file or a built-in scene name"))
 def _run_validate(args) -> int:
-    from spectral.scene import load_scene, summary
-
     print(summary(load_scene(args.scene)))
     return 0
 
@@ -30,7 +27,5 @@ def _run_validate(args) -> int:
 @command("schema", "print the JSON Schema of the scene format",
          lambda p: p.add_argument("--indent", type=int, default=2))
 def _run_schema(args) -> int:
-    from spectral.scene import json_schema
-
     print(json.dumps(json_schema(), indent=args.indent))
     return 0

@@ -27,10 +27,12 @@ from spectral.device.tables import (SpectrumTableBuilder, image_tables, light_po
 from spectral.errors import SceneError
 from spectral.geometry.camera import camera_frame
 from spectral.geometry.shapes import frame_from_normal, shape_type
-from spectral.physics import spectrum as S
-from spectral.physics.colour import CMF_Y_INTEGRAL, cmf_table, decode_srgb
+from spectral.physics import illuminants as IL
+from spectral.physics import rgb_spectra as RGB
+from spectral.physics.colour import decode_srgb
 from spectral.physics.conductors import conductor_nk
 from spectral.physics.dispersion import FRAUNHOFER_NM
+from spectral.physics.spectrum import CMF_Y_INTEGRAL, cmf_table
 from spectral.scene import (AreaLight, BeamLight, DirectionalLight, ImageTexture, LoadedScene,
                             Material, PointLight, SpotLight)
 from spectral.scene.spectra import resolve_spectrum, spectrum_key
@@ -240,10 +242,10 @@ def media_around(model, object_materials: dict[int, int], point) -> tuple[wp.vec
 
 def _tables(pk: _Packer, sc, r) -> None:
     """The Mallett–Yuksel basis and D65 (RGB images), ambient and background."""
-    basis = S.srgb_basis_table()
+    basis = RGB.srgb_basis_table()
     sc.basis_r, sc.basis_g, sc.basis_b = (pk.spectra.add(basis[:, c], ("basis", c))
                                           for c in range(3))
-    sc.d65 = pk.spectra.add(S.d65().values, ("light", "D65"))
+    sc.d65 = pk.spectra.add(IL.d65().values, ("light", "D65"))
     sc.ambient, sc.ambient_spec = r.ambient, pk.spectrum_row(r.ambient_spectrum, "light")
     bg = r.background
     sc.bg_kind, sc.bg_spec, sc.bg_scale, sc.bg_image = C.BG_BLACK, -1, bg.radiance, 0

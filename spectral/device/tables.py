@@ -10,7 +10,7 @@ import numpy as np
 
 from spectral.device.runtime import wp
 from spectral.physics import spectrum as S
-from spectral.physics.colour import cmf_table
+from spectral.physics.spectrum import cmf_table
 from spectral.scene import AreaLight, BeamLight, PointLight, SpotLight
 
 
@@ -49,22 +49,6 @@ def light_power(light) -> float:
     if isinstance(light, BeamLight):
         return light.power
     return 0.0
-
-
-def light_sampling_tables(rows: list[np.ndarray], lights: list, models: list):
-    """Per-light wavelength CDFs ∝ S(λ)·(x̄ + ȳ + z̄)(λ) over 1 nm bins, and the CDF for
-    picking a light in proportion to its power (forward tracing)."""
-    cmf = cmf_table().sum(axis=1)
-    cdfs = np.zeros((max(len(lights), 1), S.N_WAVELENGTHS), np.float64)
-    for i, L in enumerate(lights):
-        f = rows[L.spectrum] * cmf
-        bins = 0.5 * (f[1:] + f[:-1])
-        total = bins.sum()
-        cdfs[i, 1:] = np.cumsum(bins) / total if total > 0 else np.linspace(0, 1, len(bins))
-    power = np.array([light_power(m) for m in models] or [0.0])
-    pick = np.concatenate([[0.0], np.cumsum(power)])
-    pick = pick / pick[-1] if pick[-1] > 0 else pick
-    return cdfs, pick
 
 
 def light_sampling_tables(rows: list[np.ndarray], lights: list, models: list):

@@ -12,10 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from kernels.codes import CAMERA_ORTHOGRAPHIC, CAMERAS
+
 
 @dataclass(frozen=True)
 class CameraFrame:
-    kind: int                # 0 perspective, 1 orthographic, 2 thin lens
+    kind: int                # kernels.codes.CAMERAS[camera.type]
     eye: np.ndarray
     forward: np.ndarray
     right: np.ndarray
@@ -29,9 +31,6 @@ class CameraFrame:
     height: int
 
 
-KINDS = {"perspective": 0, "orthographic": 1, "thin_lens": 2}
-
-
 def camera_frame(camera, width: int, height: int) -> CameraFrame:
     """An orthonormal camera frame from a :class:`spectral.scene.Camera`."""
     eye = np.asarray(camera.eye, float)
@@ -42,7 +41,7 @@ def camera_frame(camera, width: int, height: int) -> CameraFrame:
     r /= np.linalg.norm(r)
     u = np.cross(r, f)
     focus = camera.focus_distance_m if camera.focus_distance_m is not None else dist
-    return CameraFrame(KINDS[camera.type], eye, f, r, u, float(np.tan(np.radians(camera.fov_deg) / 2)),
+    return CameraFrame(CAMERAS[camera.type], eye, f, r, u, float(np.tan(np.radians(camera.fov_deg) / 2)),
                        camera.height_m / 2, width / height, camera.aperture_radius_m
                        if camera.type == "thin_lens" else 0.0, float(focus), width, height)
 
@@ -58,7 +57,7 @@ def view_matrix(frame: CameraFrame) -> np.ndarray:
 def projection_matrix(frame: CameraFrame, near: float, far: float) -> np.ndarray:
     """Camera → clip space (OpenGL convention, NDC z in [−1, 1])."""
     p = np.zeros((4, 4))
-    if frame.kind == 1:
+    if frame.kind == CAMERA_ORTHOGRAPHIC:
         h = frame.half_height_m
         w = h * frame.aspect
         p[0, 0], p[1, 1] = 1 / w, 1 / h
@@ -78,7 +77,7 @@ def primary_ray(frame: CameraFrame, px: float, py: float) -> tuple[np.ndarray, n
     """
     sx = 2.0 * px / frame.width - 1.0
     sy = 1.0 - 2.0 * py / frame.height
-    if frame.kind == 1:
+    if frame.kind == CAMERA_ORTHOGRAPHIC:
         o = frame.eye + sx * frame.half_height_m * frame.aspect * frame.right \
             + sy * frame.half_height_m * frame.up
         return o, frame.forward.copy()
@@ -91,7 +90,7 @@ def project(frame: CameraFrame, points: np.ndarray) -> np.ndarray:
     """World points (N, 3) → pixel coordinates (N, 2) (perspective or orthographic)."""
     rel = np.asarray(points, float) - frame.eye
     x, y, z = rel @ frame.right, rel @ frame.up, rel @ frame.forward
-    if frame.kind == 1:
+    if frame.kind == CAMERA_ORTHOGRAPHIC:
         sx, sy = x / (frame.half_height_m * frame.aspect), y / frame.half_height_m
     else:
         sx, sy = x / (z * frame.tan_half_fov * frame.aspect), y / (z * frame.tan_half_fov)

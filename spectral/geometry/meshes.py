@@ -23,6 +23,8 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from spectral.errors import UserError
 
@@ -214,8 +216,6 @@ def _coplanar_facets(faces: np.ndarray, fn: np.ndarray) -> np.ndarray | None:
     flat = np.einsum("ij,ij->i", fn[fa], fn[fb]) > 1.0 - COPLANAR_TOL
     if not np.any(flat):
         return None
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
 
     g = coo_matrix((np.ones(int(flat.sum())), (fa[flat], fb[flat])), shape=(m, m))
     return connected_components(g, directed=False)[1]

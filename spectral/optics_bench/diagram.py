@@ -1,17 +1,14 @@
 """Ray diagrams: a plane section of a scene's optics with traced rays, one colour a wavelength.
 
-The outlines come from the packed scene (:func:`spectral.device.pack.pack_scene`), i.e. from the
-very shape records the kernels intersect: every analytic solid is a level set ``g(q) ≤ 0``
-of a function of its local coordinates q (sphere ``|q| − r``; box and prism the largest of
-their face planes; lens the largest of the rim and its two spherical caps), sampled on a
+The outlines are the packed shapes' level sets ``g(q) ≤ 0`` (:mod:`.sections`), sampled on a
 grid over the section plane and contoured at 0, so curved faces are drawn smooth and flat
 faces straight. Planes (mirrors, screens) are drawn as lines; triangle meshes are not drawn.
 The rays are :func:`spectral.optics_bench.trace.trace_paths`: the renderer's own funcs.
 
 Each wavelength is drawn in the colour of monochromatic light of that wavelength: its CIE
-1931 XYZ (:func:`spectral.physics.colour.cmf_table`), linear sRGB, desaturated into the gamut at
-constant luminance (the project's gamut policy, :func:`spectral.physics.colour.gamut_map`), scaled to
-a maximum channel of 1 and sRGB-encoded.
+1931 XYZ, linear sRGB, desaturated into the gamut at constant luminance (the project's gamut
+policy, :func:`spectral.physics.display.gamut_map`), scaled to a maximum channel of 1 and
+sRGB-encoded. The PNG is written through :func:`spectral.render.output.atomic_write`.
 
 Public objects
 --------------
@@ -28,15 +25,19 @@ from typing import Sequence
 
 import numpy as np
 
+from kernels.codes import SHAPE_PLANE
 from spectral.errors import UserError
+from spectral.optics_bench.sections import bound_radius, level, packed_shapes
+from spectral.optics_bench.trace import PathTracer, _as_scene
+from spectral.render.output import atomic_write
+from spectral.scene import BeamLight
 
 __all__ = ["wavelength_rgb", "ray_bundle", "default_bundle", "draw_diagram", "PLANES", "Fan"]
 
 #: plane name → (axis drawn horizontally, axis drawn vertically, axis normal to the plane)
 PLANES = {"xy": (0, 1, 2), "xz": (0, 2, 1), "yz": (1, 2, 0), "zy": (2, 1, 0)}
 
-# Shape kinds of kernels/structs.py (SHAPE_*), repeated here so this module needs no Warp.
-_SPHERE, _PLANE, _BOX, _PRISM, _LENS = range(5)
+_BG = "#101014"
 
 
 def wavelength_rgb(wavelength_nm: float) -> tuple[float, float, float]:
@@ -48,8 +49,9 @@ def wavelength_rgb(wavelength_nm: float) -> tuple[float, float, float]:
     >>> r > 0.99 and g < 0.1 < b < 0.5  # red, desaturated towards the grey of its luminance
     True
     """
-    from spectral.physics.colour import cmf_table, encode_srgb, gamut_map, xyz_to_linear_srgb
-    from spectral.physics.spectrum import WAVELENGTHS_NM
+    from spectral.physics.colour import encode_srgb, xyz_to_linear_srgb  # colour-science: lazy
+    from spectral.physics.display import gamut_map
+    from spectral.physics.spectrum import WAVELENGTHS_NM, cmf_table
 
     lam = float(np.clip(wavelength_nm, WAVELENGTHS_NM[0], WAVELENGTHS_NM[-1]))
     cmf = cmf_table()
@@ -107,8 +109,6 @@ def ray_bundle(origin, direction, fan: Fan, plane: str = "xy"):
 def default_bundle(loaded, plane: str = "xy") -> tuple[np.ndarray, np.ndarray, Fan]:
     """The central ray and fan a scene suggests: its first beam light (a parallel bundle as
     wide as the beam, 7 rays), else the camera's view (an angle fan over the field, 9 rays)."""
-    from spectral.scene import BeamLight
-
     for light in loaded.model.lights:
         if isinstance(light, BeamLight):
             width = 2.0 * light.radius if light.shape == "round" else light.width
@@ -119,55 +119,7 @@ def default_bundle(loaded, plane: str = "xy") -> tuple[np.ndarray, np.ndarray, F
     return np.array(cam.eye, float), d, Fan("angle", 0.8 * cam.fov_deg, 9)
 
 
-# --------------------------------------------------------------------------- sections
-
-def _level(kind: int, a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """g(q) ≤ 0 inside, for local coordinates q (..., 3) of the shape (kernels/geometry.py
-    frames)."""
-    if kind == _SPHERE:
-        return np.linalg.norm(q, axis=-1) - a[0]
-    if kind == _BOX:
-        return np.max(np.abs(q) - a, axis=-1)
-    if kind == _PRISM:
-        side, height, length = a
-        nl = np.array([-height, 0.5 * side, 0.0]) / math.hypot(height, 0.5 * side)
-        nr = np.array([height, 0.5 * side, 0.0]) / math.hypot(height, 0.5 * side)
-        apex = np.array([0.0, height, 0.0])
-        return np.max(np.stack([-q[..., 1], q @ nl - nl @ apex, q @ nr - nr @ apex,
-                                np.abs(q[..., 2]) - 0.5 * length]), axis=0)
-    r1, r2, thick = a
-    h = b[0]
-    rho = np.hypot(q[..., 0], q[..., 1])
-
-    def sag(r):
-        if r == 0.0:
-            return 0.0 * rho
-        return np.sign(r) * (abs(r) - np.sqrt(np.maximum(r * r - rho * rho, 0.0)))
-
-    return np.max(np.stack([rho - h, -0.5 * thick + sag(r1) - q[..., 2],
-                            q[..., 2] - 0.5 * thick - sag(r2)]), axis=0)
-
-
-def _bound_radius(kind: int, a: np.ndarray, b: np.ndarray) -> float:
-    if kind == _SPHERE:
-        return float(a[0])
-    if kind == _BOX:
-        return float(np.linalg.norm(a))
-    if kind == _PRISM:
-        return float(math.sqrt((a[0] / 2) ** 2 + a[1] ** 2 + (a[2] / 2) ** 2))
-    return float(math.hypot(b[0], a[2] / 2 + max(abs(a[0]), abs(a[1]))))
-
-
-def _shapes(packed) -> list[dict]:
-    out = []
-    for s in packed.scene.shapes.numpy()[:packed.scene.n_shapes]:
-        out.append({"kind": int(s["kind"]), "material": int(s["material"]),
-                    "center": np.array(s["center"], float),
-                    "rot": np.array(s["rot"], float).reshape(3, 3),
-                    "scale": float(s["scale"]), "a": np.array(s["a"], float),
-                    "b": np.array(s["b"], float), "light": int(s["light"])})
-    return out
-
+# --------------------------------------------------------------------------- drawing
 
 def _plane_point(u, v, plane: str, offset: float):
     iu, iv, iw = PLANES[plane]
@@ -175,8 +127,6 @@ def _plane_point(u, v, plane: str, offset: float):
     p[..., iu], p[..., iv], p[..., iw] = u, v, offset
     return p
 
-
-# --------------------------------------------------------------------------- drawing
 
 def _polyline(path, plane: str, reach: float) -> np.ndarray:
     iu, iv, _ = PLANES[plane]
@@ -189,6 +139,18 @@ def _polyline(path, plane: str, reach: float) -> np.ndarray:
     return np.array(pts)[:, [iu, iv]]
 
 
+@dataclass(frozen=True)
+class _Section:
+    """What a diagram draws: the optics the plane cuts and the rays traced at each wavelength."""
+
+    shapes: list
+    paths: list
+    origins: np.ndarray
+    lams: list
+    plane: str
+    offset: float
+
+
 def draw_diagram(scene, out, plane: str = "xy", wavelengths_nm: Sequence[float] = (450, 550, 650),
                  fan: Fan | str | None = None, origin=None, direction=None,
                  branch="refract", max_events: int = 32, precision: str = "float32",
@@ -196,7 +158,8 @@ def draw_diagram(scene, out, plane: str = "xy", wavelengths_nm: Sequence[float] 
                  extent: tuple[float, float, float, float] | None = None,
                  inset: tuple[float, float, float, float] | None = None,
                  dpi: int = 110, width_in: float = 8.0) -> Path:
-    """Draw a plane section of ``scene`` with a bundle of traced rays and write a PNG.
+    """Draw a plane section of ``scene`` with a bundle of traced rays; write a PNG to ``out``
+    and return it as a Path.
 
     Parameters
     ----------
@@ -209,11 +172,10 @@ def draw_diagram(scene, out, plane: str = "xy", wavelengths_nm: Sequence[float] 
         One colour each. The first segment of every ray, before any surface, is the same at
         every wavelength and is drawn white.
     fan : Fan or str, optional
-        The bundle (``"parallel,0.2,9"``, ``"angle,10,9"``); default from the scene
-        (:func:`default_bundle`).
+        The bundle (``"parallel,0.2,9"``, ``"angle,10,9"``); default from the scene.
     origin, direction : sequence of 3 floats, optional
-        The central ray; default from the scene.
-    branch : str or sequence
+        The central ray; default from the scene (:func:`default_bundle`).
+    branch, max_events, precision
         As :func:`spectral.trace_path`.
     title : str, optional
         Default: the scene's name and description.
@@ -223,12 +185,23 @@ def draw_diagram(scene, out, plane: str = "xy", wavelengths_nm: Sequence[float] 
         The window in metres; default fits the optics, the ray origins and the rays leaving.
     inset : (umin, umax, vmin, vmax), optional
         A region drawn again, magnified, in the lower right corner.
-
-    Returns
-    -------
-    Path
-        ``out``.
     """
+    plt = _pyplot()
+    loaded, sec = _trace_section(scene, plane, wavelengths_nm, fan, origin, direction, branch,
+                                 max_events, precision)
+    if extent is None:
+        extent = _fit_extent(sec.shapes, sec.paths, sec.origins, plane, sec.offset)
+    fig, ax = _figure(plt, extent, width_in, dpi)
+    reach = 2.0 * math.hypot(extent[1] - extent[0], extent[3] - extent[2])
+    _draw_content(ax, sec, extent, reach, lw=0.9)
+    _annotate(ax, loaded, sec, title, notes)
+    if inset is not None:
+        _draw_inset(ax, sec, inset, reach)
+    return _save(plt, fig, Path(out))
+
+
+def _pyplot():
+    """matplotlib's pyplot on the Agg backend, or a UserError saying how to install it."""
     try:
         import matplotlib
 
@@ -236,8 +209,13 @@ def draw_diagram(scene, out, plane: str = "xy", wavelengths_nm: Sequence[float] 
         import matplotlib.pyplot as plt
     except ImportError:
         raise UserError("diagrams need matplotlib: pip install 'spectral-tracer[plot]'") from None
-    from spectral.optics_bench.trace import PathTracer, _as_scene
+    return plt
 
+
+def _trace_section(scene, plane, wavelengths_nm, fan, origin, direction, branch, max_events,
+                   precision):
+    """The loaded scene and its :class:`_Section`: the bundle (the scene's, unless given)
+    traced at every wavelength, and the optics to outline (lights' own shapes left out)."""
     if plane not in PLANES:
         raise UserError(f"plane must be one of {', '.join(PLANES)}, got {plane!r}")
     lams = [float(w) for w in wavelengths_nm]
@@ -250,26 +228,30 @@ def draw_diagram(scene, out, plane: str = "xy", wavelengths_nm: Sequence[float] 
     fan = fan0 if fan is None else (Fan.parse(fan) if isinstance(fan, str) else fan)
     origins, dirs = ray_bundle(o0, d0, fan, plane)
     tracer = PathTracer(loaded, precision)
-    iu, iv, iw = PLANES[plane]
-    offset = float(o0[iw])
-    shapes = [s for s in _shapes(tracer.packed) if s["light"] < 0]
+    shapes = [s for s in packed_shapes(tracer.packed) if s["light"] < 0]
     paths = tracer.trace(np.repeat(origins, len(lams), 0), np.repeat(dirs, len(lams), 0),
                          np.tile(lams, len(origins)), max_events=max_events, branch=branch)
-    if extent is None:
-        extent = _fit_extent(shapes, paths, origins, plane, offset)
+    return loaded, _Section(shapes, paths, origins, lams, plane, float(o0[PLANES[plane][2]]))
+
+
+def _figure(plt, extent, width_in: float, dpi: int):
+    """A figure as wide as ``width_in``, as tall as the window's aspect asks (3-9 in)."""
     umin, umax, vmin, vmax = extent
     aspect = (vmax - vmin) / (umax - umin)
     fig, ax = plt.subplots(figsize=(width_in, float(np.clip(width_in * aspect, 3.0, 9.0)) + 0.8),
                            dpi=dpi)
     fig.patch.set_facecolor(_BG)
-    reach = 2.0 * math.hypot(umax - umin, vmax - vmin)
-    _draw_content(ax, shapes, paths, lams, plane, offset, extent, reach, lw=0.9)
-    for lam in lams:
+    return fig, ax
+
+
+def _annotate(ax, loaded, sec: _Section, title, notes) -> None:
+    """Legend (one colour a wavelength), axis labels, title and notes."""
+    for lam in sec.lams:
         ax.plot([], [], color=wavelength_rgb(lam), lw=2, label=f"{lam:g} nm")
     ax.legend(loc="upper right", fontsize=8, frameon=False, labelcolor="#dddddd")
-    names = "xyz"
-    ax.set_xlabel(f"{names[iu]} (m)", color="#bbbbbb")
-    ax.set_ylabel(f"{names[iv]} (m)", color="#bbbbbb")
+    iu, iv, _ = PLANES[sec.plane]
+    ax.set_xlabel(f"{'xyz'[iu]} (m)", color="#bbbbbb")
+    ax.set_ylabel(f"{'xyz'[iv]} (m)", color="#bbbbbb")
     info = loaded.model.scene
     ax.set_title(title if title is not None else (info.name or str(loaded.source))
                  + (f": {info.description}" if info.description else ""),
@@ -277,23 +259,28 @@ def draw_diagram(scene, out, plane: str = "xy", wavelengths_nm: Sequence[float] 
     if notes:
         ax.text(0.01, 0.02, "\n".join(notes), transform=ax.transAxes, color="#dddddd",
                 fontsize=7.5, va="bottom", ha="left", family="monospace")
-    if inset is not None:
-        sub = ax.inset_axes([0.6, 0.03, 0.38, 0.3])
-        _draw_content(sub, shapes, paths, lams, plane, offset, inset, reach, lw=0.7)
-        sub.set_aspect("auto")  # stretched across the rays, so the foci separate
-        sub.set_xticks([])
-        sub.set_yticks([])
-        sub.set_title("magnified (stretched across)", color="#bbbbbb", fontsize=7)
-        ax.indicate_inset_zoom(sub, edgecolor="#cccccc")
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(out, facecolor=_BG)
-    plt.close(fig)
+
+
+def _draw_inset(ax, sec: _Section, inset, reach: float) -> None:
+    """``inset`` drawn again, magnified, in the lower right corner."""
+    sub = ax.inset_axes([0.6, 0.03, 0.38, 0.3])
+    _draw_content(sub, sec, inset, reach, lw=0.7)
+    sub.set_aspect("auto")  # stretched across the rays, so the foci separate
+    sub.set_xticks([])
+    sub.set_yticks([])
+    sub.set_title("magnified (stretched across)", color="#bbbbbb", fontsize=7)
+    ax.indicate_inset_zoom(sub, edgecolor="#cccccc")
+
+
+def _save(plt, fig, out: Path) -> Path:
+    """The PNG, written atomically (a temporary file renamed into place)."""
+    try:
+        fig.tight_layout()
+        with atomic_write(out) as tmp:
+            fig.savefig(tmp, format="png", facecolor=_BG)
+    finally:
+        plt.close(fig)
     return out
-
-
-_BG = "#101014"
 
 
 def _fit_extent(shapes, paths, origins, plane, offset):
@@ -302,16 +289,16 @@ def _fit_extent(shapes, paths, origins, plane, offset):
     iu, iv, iw = PLANES[plane]
     pts = [origins[:, [iu, iv]]]
     for s in shapes:
-        if s["kind"] == _PLANE:
+        if s["kind"] == SHAPE_PLANE:
             continue
-        r = _bound_radius(s["kind"], s["a"], s["b"]) * s["scale"]
+        r = bound_radius(s["kind"], s["a"], s["b"]) * s["scale"]
         if abs(s["center"][iw] - offset) >= r:
             continue
         # the section's own box, from a coarse grid over the bounding circle
         c = s["center"][[iu, iv]]
         U, V = np.meshgrid(np.linspace(c[0] - r, c[0] + r, 201), np.linspace(c[1] - r, c[1] + r, 201))
         q = (_plane_point(U, V, plane, offset) - s["center"]) @ s["rot"] / s["scale"]
-        inside = _level(s["kind"], s["a"], s["b"], q) <= 0.0
+        inside = level(s["kind"], s["a"], s["b"], q) <= 0.0
         if inside.any():
             step = r / 100
             pts.append(np.array([[U[inside].min() - step, V[inside].min() - step],
@@ -329,26 +316,27 @@ def _fit_extent(shapes, paths, origins, plane, offset):
     return (lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad)
 
 
-def _draw_content(ax, shapes, paths, lams, plane, offset, extent, reach, lw) -> None:
+def _draw_content(ax, sec: _Section, extent, reach: float, lw: float) -> None:
     """Outlines and rays into ``ax`` over ``extent``."""
+    plane, offset = sec.plane, sec.offset
     umin, umax, vmin, vmax = extent
     ax.set_facecolor(_BG)
     n = 700
     U, V = np.meshgrid(np.linspace(umin, umax, n), np.linspace(vmin, vmax, n))
     P = _plane_point(U, V, plane, offset)
-    for s in shapes:
-        if s["kind"] == _PLANE:
+    for s in sec.shapes:
+        if s["kind"] == SHAPE_PLANE:
             _draw_plane(ax, s, plane, offset, extent)
             continue
         q = (P - s["center"]) @ s["rot"] / s["scale"]  # rotᵀ (p − c) / scale, row-wise
-        g = _level(s["kind"], s["a"], s["b"], q)
+        g = level(s["kind"], s["a"], s["b"], q)
         if g.min() > 0.0:
             continue
         ax.contourf(U, V, g, levels=[g.min() - 1.0, 0.0], colors=["#6fa8dc"], alpha=0.18)
         if g.max() > 0.0:
             ax.contour(U, V, g, levels=[0.0], colors=["#9fc5e8"], linewidths=1.0)
-    for k, path in enumerate(paths):
-        col = wavelength_rgb(lams[k % len(lams)])
+    for k, path in enumerate(sec.paths):
+        col = wavelength_rgb(sec.lams[k % len(sec.lams)])
         for line in _branches(path, plane, reach):
             ax.plot(line[:2, 0], line[:2, 1], color="#f2f2f2", lw=lw, alpha=0.6)
             ax.plot(line[1:, 0], line[1:, 1], color=col, lw=lw, alpha=0.85)
@@ -358,7 +346,6 @@ def _draw_content(ax, shapes, paths, lams, plane, offset, extent, reach, lw) -> 
     ax.tick_params(colors="#888888", labelsize=8)
     for sp in ax.spines.values():
         sp.set_color("#444444")
-
 
 def _branches(path, plane: str, reach: float):
     """Polylines of a path: one for a single-branch path; per leaf for a tree (each event's

@@ -10,10 +10,13 @@ Public objects
 - :class:`ConstantIOR`, :class:`CauchyIOR`, :class:`SellmeierIOR`: frozen models with
   ``n(wavelength_nm)``, ``is_dispersive``, ``kind`` and ``params()``.
 - :func:`n_cauchy`, :func:`n_sellmeier`: the formulas as plain functions.
-- :data:`FRAUNHOFER_NM`, :func:`abbe_number`, :func:`cauchy_from_abbe`,
-  :func:`cauchy_through`, :func:`fit_cauchy`.
-- :func:`make_ior`: one n(λ) model from a number, a model, a glass name or a dict.
+- :data:`FRAUNHOFER_NM`: the spectral lines catalogues quote.
+- :func:`cauchy_through`: the two-term Cauchy model through two points.
 - :func:`ior_from_params`: the inverse of ``params()``.
+
+The Abbe number and Cauchy fits are in :mod:`spectral.physics.abbe`, the named media in
+:mod:`spectral.physics.glasses`, and :func:`spectral.physics.ior_spec.make_ior` turns any
+accepted specification (number, name, dict) into a model.
 
 Packed form (what the Warp kernels receive)
 -------------------------------------------
@@ -34,7 +37,7 @@ References
 - [Cauchy1836] A.-L. Cauchy, *Mémoire sur la dispersion de la lumière*, Prague (1836).
 - [Sellmeier1871] W. Sellmeier, Ann. Phys. Chem. 219, 272-282 (1871).
 - [SCHOTT] SCHOTT AG, *Optical Glass* data sheets and TIE-29 "Refractive index and
-  dispersion" (2016): Abbe number V_d = (n_d − 1)/(n_F − n_C) and the Fraunhofer lines.
+  dispersion" (2016): the Fraunhofer lines.
 """
 
 from __future__ import annotations
@@ -56,11 +59,7 @@ __all__ = [
     "FRAUNHOFER_NM",
     "n_cauchy",
     "n_sellmeier",
-    "abbe_number",
-    "cauchy_from_abbe",
     "cauchy_through",
-    "fit_cauchy",
-    "make_ior",
     "ior_from_params",
 ]
 
@@ -353,33 +352,6 @@ def ior_from_params(params) -> IORModel:
     raise ValueError(f"params[0] must be a kind code 0, 1 or 2, got {code!r}")
 
 
-def abbe_number(model) -> float:
-    """Abbe number V_d = (n_d − 1)/(n_F − n_C).
-
-    Source: [SCHOTT]; d = 587.5618 nm (He), F = 486.1327 nm, C = 656.2725 nm (H).
-
-    Parameters
-    ----------
-    model : IOR model or spec
-        Anything :func:`make_ior` accepts.
-
-    Returns
-    -------
-    float
-        V_d; ``math.inf`` for a non-dispersive model (n_F = n_C).
-
-    Examples
-    --------
-    >>> round(abbe_number(cauchy_from_abbe(1.5168, 64.17)), 6)
-    64.17
-    """
-    m = make_ior(model)
-    n_f, n_d, n_c = (float(v) for v in m.n([FRAUNHOFER_NM["F"], FRAUNHOFER_NM["d"], FRAUNHOFER_NM["C"]]))
-    if n_f == n_c:
-        return math.inf
-    return (n_d - 1.0) / (n_f - n_c)
-
-
 def cauchy_through(point1, point2) -> CauchyIOR:
     """Two-term Cauchy n = A + B/λ² through two points ``(wavelength_nm, n)``, solved exactly.
 
@@ -397,145 +369,3 @@ def cauchy_through(point1, point2) -> CauchyIOR:
         raise ValueError(f"cauchy_through needs two different wavelengths, got {w1!r} twice")
     b = (n1 - n2) / (x1 - x2)
     return CauchyIOR(n1 - b * x1, b)
-
-
-def cauchy_from_abbe(n_d: float, v_d: float) -> CauchyIOR:
-    """Two-term Cauchy n = A + B/λ² with the given n_d and Abbe number V_d, solved exactly.
-
-    B = (n_d − 1) / (V_d (1/λ_F² − 1/λ_C²)), A = n_d − B/λ_d², λ in µm (lines of
-    :data:`FRAUNHOFER_NM`), so that n(d) = n_d and (n_d − 1)/(n_F − n_C) = V_d exactly.
-    Source: [SCHOTT] for V_d; the same (n_d, V_d) form as the glTF dispersion extension.
-
-    Parameters
-    ----------
-    n_d : float
-        Index at the d line, > 1.
-    v_d : float
-        Abbe number, > 0; ``math.inf`` gives B = 0 (no dispersion).
-
-    Examples
-    --------
-    >>> m = cauchy_from_abbe(1.5168, 64.17)
-    >>> round(float(m.n(587.5618)), 12)
-    1.5168
-    """
-    n_d = _real("nd", n_d)
-    if n_d <= 1.0:
-        raise ValueError(f"nd must be > 1, got {n_d!r}")
-    if isinstance(v_d, bool) or not isinstance(v_d, (Real, np.floating, np.integer)) or not v_d > 0:
-        raise ValueError(f"vd must be a number > 0, got {v_d!r}")
-    x_f, x_d, x_c = ((1e3 / FRAUNHOFER_NM[k]) ** 2 for k in ("F", "d", "C"))
-    b = 0.0 if math.isinf(v_d) else (n_d - 1.0) / (float(v_d) * (x_f - x_c))
-    return CauchyIOR(n_d - b * x_d, b)
-
-
-def fit_cauchy(model, terms: int = 2, range_nm: tuple[float, float] = (400.0, 700.0),
-               samples: int = 256) -> CauchyIOR:
-    """Least-squares Cauchy fit n ≈ A + B/λ² (+ C/λ⁴) to ``model`` over ``range_nm``.
-
-    Linear least squares in x = 1/λ², λ in µm, on ``samples`` wavelengths evenly spaced in nm.
-
-    Parameters
-    ----------
-    model : IOR model or spec
-        Anything :func:`make_ior` accepts.
-    terms : {2, 3}
-        2 fits (A, B); 3 fits (A, B, C).
-    range_nm : (float, float)
-        Fit range in nm, 0 < lo < hi.
-    samples : int
-        Number of wavelengths, ≥ terms.
-
-    Examples
-    --------
-    >>> from spectral.physics.glasses import glass
-    >>> fit = fit_cauchy(glass("N-BK7"))
-    >>> abs(float(fit.n(550.0) - glass("N-BK7").n(550.0))) < 5e-4
-    True
-    """
-    if terms not in (2, 3):
-        raise ValueError(f"terms must be 2 or 3, got {terms!r}")
-    lo, hi = (float(v) for v in range_nm)
-    if not 0.0 < lo < hi:
-        raise ValueError(f"range_nm must satisfy 0 < lo < hi, got {range_nm!r}")
-    if samples < terms:
-        raise ValueError(f"samples must be >= terms, got {samples!r}")
-    m = make_ior(model)
-    w = np.linspace(lo, hi, int(samples))
-    x = 1.0 / np.square(w * 1e-3)
-    coef, *_ = np.linalg.lstsq(np.vander(x, terms, increasing=True), m.n(w), rcond=None)
-    return CauchyIOR(*(float(v) for v in coef))
-
-
-_DICT_KEYS = {
-    "constant": (("n",), ()),
-    "cauchy": (("a", "b_um2"), ("c_um4",)),
-    "sellmeier": (("b", "c_um2"), ()),
-    "abbe": (("nd", "vd"), ()),
-}
-
-
-def make_ior(spec) -> IORModel:
-    """One n(λ) model from any of the accepted specifications.
-
-    Parameters
-    ----------
-    spec : float, model, str or dict
-        - a number: :class:`ConstantIOR`;
-        - a :class:`ConstantIOR`, :class:`CauchyIOR` or :class:`SellmeierIOR`: returned as is;
-        - a name: the catalogue glass (:func:`spectral.physics.glasses.glass`, forgiving of case,
-          spaces, dashes and underscores);
-        - a dict with ``"model"`` and that model's keys:
-          ``{"model": "constant", "n": ...}``,
-          ``{"model": "cauchy", "a": ..., "b_um2": ..., "c_um4": ...}`` (c_um4 optional),
-          ``{"model": "sellmeier", "b": [...], "c_um2": [...]}``,
-          ``{"model": "abbe", "nd": ..., "vd": ...}`` (see :func:`cauchy_from_abbe`).
-
-    Raises
-    ------
-    ValueError
-        Naming the bad key or value. An unknown glass raises
-        :class:`spectral.physics.glasses.UnknownGlassError`, a ValueError.
-
-    Examples
-    --------
-    >>> make_ior({"model": "cauchy", "a": 1.5, "b_um2": 0.0042})
-    CauchyIOR(a=1.5, b_um2=0.0042, c_um4=0.0)
-    """
-    if isinstance(spec, (ConstantIOR, CauchyIOR, SellmeierIOR)):
-        return spec
-    if isinstance(spec, str):
-        from spectral.physics.glasses import glass  # glasses imports this module
-
-        return glass(spec)
-    if isinstance(spec, Mapping):
-        return _ior_from_dict(spec)
-    if isinstance(spec, (Real, np.floating, np.integer)) and not isinstance(spec, bool):
-        return ConstantIOR(spec)
-    raise ValueError(f"IOR must be a number, a glass name, a model or a dict with 'model', got {spec!r}")
-
-
-def _ior_from_dict(spec: Mapping) -> IORModel:
-    if "model" not in spec:
-        raise ValueError(f"IOR dict needs a 'model' key (one of {', '.join(_DICT_KEYS)}), got keys {sorted(spec)}")
-    kind = spec["model"]
-    key = kind.strip().lower() if isinstance(kind, str) else kind
-    if key not in _DICT_KEYS:
-        raise ValueError(f"IOR 'model' must be one of {', '.join(_DICT_KEYS)}, got {kind!r}")
-    required, optional = _DICT_KEYS[key]
-    allowed = set(required) | set(optional) | {"model"}
-    for k in spec:
-        if k not in allowed:
-            hint = " (write b_um2, B in µm²)" if key == "cauchy" and k in ("b", "B") else ""
-            raise ValueError(f"IOR model {key!r}: unknown key {k!r}{hint}; "
-                             f"expected {', '.join(required + optional)}")
-    for k in required:
-        if k not in spec:
-            raise ValueError(f"IOR model {key!r}: missing key {k!r}")
-    if key == "constant":
-        return ConstantIOR(spec["n"])
-    if key == "cauchy":
-        return CauchyIOR(spec["a"], spec["b_um2"], spec.get("c_um4", 0.0))
-    if key == "sellmeier":
-        return SellmeierIOR(_sequence("b", spec["b"]), _sequence("c_um2", spec["c_um2"]))
-    return cauchy_from_abbe(spec["nd"], spec["vd"])

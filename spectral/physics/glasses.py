@@ -31,12 +31,12 @@ import math
 import re
 from dataclasses import dataclass
 
+from spectral.physics.abbe import abbe_number
 from spectral.physics.dispersion import (
     FRAUNHOFER_NM,
     ConstantIOR,
     IORModel,
     SellmeierIOR,
-    abbe_number,
     cauchy_through,
 )
 

@@ -1,33 +1,35 @@
-"""Spectra on the project's wavelength grid, light sources, and visible-wavelength sampling.
+"""Spectra on the project's wavelength grid, their CIE XYZ, and visible-wavelength sampling.
 
 Every spectrum in the renderer lives on one grid, :data:`WAVELENGTHS_NM`: 360–830 nm at
 1 nm, the range and step of the CIE 1931 2° colour-matching functions, so that no sample of
 the CMF table is lost and a flat spectrum integrates to exactly what the CMFs expect (a
 renderer whose domain was narrower than its CMF table returned 0.9 in a white furnace).
 
+Exposure convention
+-------------------
+For a spectral radiance L(λ) on the grid::
+
+    XYZ = Σ L(λᵢ) cmf(λᵢ) Δλ / Σ ȳ(λᵢ) Δλ,      Δλ = 1 nm
+
+with the CIE 1931 2° colour-matching functions from colour-science, tabulated on exactly this
+grid (no interpolation). So a flat spectrum of value 1 (illuminant E) has Y = 1, as do a
+unit-luminance D65 and a perfect white reflector under a unit-luminance light. The sum is
+colour-science's ``"Integration"`` method with k = 1 / Σ ȳ Δλ, i.e. values on the [0, 1]
+scale, not colour's default [0, 100]. Y = 1 is display white at exposure 0.
+
 Public objects
 --------------
 - :class:`Spectrum`: immutable samples on the grid, with interpolation, arithmetic and
   colorimetry (:meth:`Spectrum.luminance`, :meth:`Spectrum.to_xyz`).
-- Constructors: :func:`constant`, :func:`from_samples`, :func:`d65`, :func:`illuminant_a`,
-  :func:`illuminant_e`, :func:`blackbody`, :func:`laser`, :func:`reflectance_from_srgb`,
-  :func:`light_from_rgb`, :func:`named`; also available as classmethods of
-  :class:`Spectrum`.
-- :func:`srgb_basis_table`: the (471, 3) reflectance basis used for RGB upsampling, for
-  upload to the kernels.
+- :func:`constant`, :func:`from_samples`. Light sources are in
+  :mod:`spectral.physics.illuminants`, RGB upsampling in :mod:`spectral.physics.rgb_spectra`.
+- :func:`cmf_table`, :data:`CMF_Y_INTEGRAL`, :func:`spectrum_to_xyz`: the convention above.
 - :func:`sample_visible_wavelengths`, :func:`visible_wavelength_pdf`: the eye-sensitivity
   wavelength sampler of pbrt-v4, the NumPy twin of the kernels' sampler.
 
-Illuminants (:func:`d65`, :func:`illuminant_a`, :func:`illuminant_e`, :func:`blackbody`,
-:func:`named`, and :func:`laser` by default) are normalised to unit luminance under the
-convention of :mod:`spectral.physics.colour`; a light's intensity then scales them.
-
 References
 ----------
-- CIE 015:2018 Colorimetry, 4th ed. DOI 10.25039/TR.015.2018 (D65, illuminant A, daylight
-  basis S0/S1/S2, linear interpolation of D illuminants).
-- Mallett, I., Yuksel, C. (2019). Spectral Primary Decomposition for Rendering with sRGB
-  Reflectance. EGSR 2019. DOI 10.2312/sr.20191216.
+- CIE 015:2018 Colorimetry, 4th ed. DOI 10.25039/TR.015.2018.
 - Radziszewski, M., Boryczko, K., Alda, W. (2009). An improved technique for full spectral
   rendering. Journal of WSCG 17, 9–16.
 - Pharr, M., Jakob, W., Humphreys, G. Physically Based Rendering, 4th ed., sec. 4.6.5
@@ -36,7 +38,6 @@ References
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 from typing import Literal
@@ -55,13 +56,43 @@ N_WAVELENGTHS = WAVELENGTHS_NM.size  # 471
 VISIBLE_MIN_NM = 380.0
 VISIBLE_MAX_NM = 780.0
 
-# CODATA 2018 exact SI constants, for Planck's law.
-PLANCK_H = 6.62607015e-34  # J s
-LIGHT_SPEED_C = 299792458.0  # m / s
-BOLTZMANN_K = 1.380649e-23  # J / K
-PLANCK_C2_M_K = PLANCK_H * LIGHT_SPEED_C / BOLTZMANN_K  # second radiation constant, m K
+# CIE 1931 colour-matching functions --------------------------------------------------------
 
 _CIE_1931 = "CIE 1931 2 Degree Standard Observer"
+
+
+def _load_cmfs() -> np.ndarray:
+    cmfs = _colour.MSDS_CMFS[_CIE_1931]
+    shape = _colour.SpectralShape(WAVELENGTHS_NM[0], WAVELENGTHS_NM[-1], STEP_NM)
+    if cmfs.shape != shape:  # colour ships 360-830 nm at 1 nm; align only if that changes
+        cmfs = cmfs.copy().align(shape)
+    table = np.array(cmfs.values, dtype=np.float64)
+    table.setflags(write=False)
+    return table
+
+
+_CMFS = _load_cmfs()
+
+#: ∫ȳ dλ on the grid, in nm (Σ ȳ(λᵢ)·Δλ ≈ 106.857 nm).
+CMF_Y_INTEGRAL = float(_CMFS[:, 1].sum() * STEP_NM)
+
+
+def cmf_table() -> np.ndarray:
+    """CIE 1931 2° colour-matching functions on the grid.
+
+    Returns
+    -------
+    numpy.ndarray
+        float64, shape (471, 3), columns x̄, ȳ, z̄ at :data:`WAVELENGTHS_NM` (a copy, for
+        uploading to the kernels).
+
+    Examples
+    --------
+    >>> t = cmf_table()
+    >>> t.shape, round(float(t[WAVELENGTHS_NM == 555.0, 1][0]), 4)
+    ((471, 3), 1.0)
+    """
+    return _CMFS.copy()
 
 
 @dataclass(frozen=True, eq=False)
@@ -147,10 +178,7 @@ class Spectrum:
     # Colorimetry ------------------------------------------------------------------------
 
     def to_xyz(self) -> np.ndarray:
-        """CIE XYZ under the project's normalisation (see :mod:`spectral.physics.colour`)."""
-        # Imported here: spectral.physics.colour imports this module for the grid.
-        from spectral.physics.colour import spectrum_to_xyz
-
+        """CIE XYZ under the module's exposure convention (:func:`spectrum_to_xyz`)."""
         return spectrum_to_xyz(self.values)
 
     def luminance(self) -> float:
@@ -186,45 +214,35 @@ class Spectrum:
         """See :func:`from_samples`."""
         return from_samples(wavelengths_nm, values, extrapolate=extrapolate)
 
-    @classmethod
-    def d65(cls) -> Spectrum:
-        """See :func:`d65`."""
-        return d65()
 
-    @classmethod
-    def illuminant_a(cls) -> Spectrum:
-        """See :func:`illuminant_a`."""
-        return illuminant_a()
+def spectrum_to_xyz(spectrum_or_values) -> np.ndarray:
+    """CIE XYZ of a spectral radiance under the module's normalisation.
 
-    @classmethod
-    def illuminant_e(cls) -> Spectrum:
-        """See :func:`illuminant_e`."""
-        return illuminant_e()
+    XYZ = Σ L(λᵢ) cmf(λᵢ) / Σ ȳ(λᵢ) over the 1 nm grid.
 
-    @classmethod
-    def blackbody(cls, temperature_K: float) -> Spectrum:
-        """See :func:`blackbody`."""
-        return blackbody(temperature_K)
+    Parameters
+    ----------
+    spectrum_or_values : Spectrum or array_like
+        A :class:`Spectrum`, or values of shape (..., 471).
 
-    @classmethod
-    def laser(cls, wavelength_nm: float, fwhm_nm: float = 1.0, **kwargs) -> Spectrum:
-        """See :func:`laser`."""
-        return laser(wavelength_nm, fwhm_nm, **kwargs)
+    Returns
+    -------
+    numpy.ndarray
+        Shape (..., 3).
 
-    @classmethod
-    def reflectance_from_srgb(cls, rgb, **kwargs) -> Spectrum:
-        """See :func:`reflectance_from_srgb`."""
-        return reflectance_from_srgb(rgb, **kwargs)
-
-    @classmethod
-    def light_from_rgb(cls, rgb, **kwargs) -> Spectrum:
-        """See :func:`light_from_rgb`."""
-        return light_from_rgb(rgb, **kwargs)
-
-    @classmethod
-    def named(cls, name: str) -> Spectrum:
-        """See :func:`named`."""
-        return named(name)
+    Examples
+    --------
+    >>> [round(float(v), 4) for v in spectrum_to_xyz(np.ones(471))]
+    [1.0001, 1.0, 1.0003]
+    """
+    if isinstance(spectrum_or_values, Spectrum):
+        values = spectrum_or_values.values
+    else:
+        values = np.asarray(spectrum_or_values, dtype=np.float64)
+    if values.shape[-1:] != (N_WAVELENGTHS,):
+        raise ValueError(f"spectral values must have a last axis of {N_WAVELENGTHS}, "
+                         f"got shape {values.shape}")
+    return values @ _CMFS * (STEP_NM / CMF_Y_INTEGRAL)
 
 
 # Generic constructors ---------------------------------------------------------------------
@@ -277,293 +295,6 @@ def from_samples(wavelengths_nm, values, extrapolate: Literal["zero", "constant"
     else:
         raise ValueError(f"extrapolate must be 'zero' or 'constant', got {extrapolate!r}")
     return Spectrum(np.interp(WAVELENGTHS_NM, w, v, left=left, right=right), name)
-
-
-# Illuminants ------------------------------------------------------------------------------
-
-
-@functools.lru_cache(maxsize=None)
-def d65() -> Spectrum:
-    """CIE standard illuminant D65, normalised to unit luminance.
-
-    colour-science tabulates D65 on 300–780 nm at 5 nm; CIE 015 defines it to 830 nm from
-    the daylight basis S0 + M1·S1 + M2·S2, which reproduces colour's table to < 1e-3 (table
-    rounding). So 785–830 nm come from that basis (CCT 6500·1.4388/1.4380 K), and the
-    5 nm table is interpolated linearly to 1 nm, as CIE 015 recommends for D illuminants.
-
-    Examples
-    --------
-    >>> round(d65().luminance(), 12)
-    1.0
-    """
-    table = _colour.SDS_ILLUMINANTS["D65"]
-    xy = _colour.temperature.CCT_to_xy_CIE_D(6500.0 * 1.4388 / 1.4380)
-    daylight = _colour.sd_CIE_illuminant_D_series(xy)
-    tail = daylight.wavelengths > table.wavelengths[-1]
-    w = np.concatenate([table.wavelengths, daylight.wavelengths[tail]])
-    v = np.concatenate([table.values, daylight.values[tail]])
-    return from_samples(w, v, name="D65").scaled_to_luminance(1.0)
-
-
-@functools.lru_cache(maxsize=None)
-def illuminant_a() -> Spectrum:
-    """CIE standard illuminant A (2856 K tungsten, CIE 015 closed form), unit luminance."""
-    shape = _colour.SpectralShape(LAMBDA_MIN_NM, LAMBDA_MAX_NM, STEP_NM)
-    sd = _colour.sd_CIE_standard_illuminant_A(shape)
-    return Spectrum(sd.values, "A").scaled_to_luminance(1.0)
-
-
-@functools.lru_cache(maxsize=None)
-def illuminant_e() -> Spectrum:
-    """CIE illuminant E (equal energy): flat, and with unit luminance by construction."""
-    return Spectrum(np.ones(N_WAVELENGTHS), "E")
-
-
-def planck_radiance(wavelength_nm, temperature_K: float) -> np.ndarray:
-    """Planck's law, B_λ(T) = 2hc²/λ⁵ / (exp(hc/(λkT)) − 1), in W·sr⁻¹·m⁻²·m⁻¹.
-
-    Parameters
-    ----------
-    wavelength_nm : array_like
-        Wavelengths in nm (vacuum; refractive index of the medium taken as 1).
-    temperature_K : float
-        Temperature in kelvin, > 0.
-
-    Examples
-    --------
-    >>> f"{planck_radiance(500.0, 5000.0):.4e}"
-    '1.2107e+13'
-    """
-    lam_m = np.asarray(wavelength_nm, dtype=np.float64) * 1e-9
-    x = PLANCK_C2_M_K / (lam_m * float(temperature_K))
-    # expm1 keeps precision at long wavelength / high T where the exponent is small.
-    return 2.0 * PLANCK_H * LIGHT_SPEED_C**2 / lam_m**5 / np.expm1(x)
-
-
-def blackbody(temperature_K: float) -> Spectrum:
-    """Blackbody spectral radiance at ``temperature_K`` (Planck's law), unit luminance.
-
-    Only the shape matters for rendering, so the absolute radiance of
-    :func:`planck_radiance` is rescaled to luminance 1.
-
-    Raises
-    ------
-    ValueError
-        If the temperature is not a finite positive number, or so low that the spectrum
-        underflows to zero on the grid (below ~100 K).
-
-    Examples
-    --------
-    >>> s = blackbody(5000.0)
-    >>> int(WAVELENGTHS_NM[np.argmax(s.values)])  # Wien: 2.8978e6 nm K / 5000 K = 579.6 nm
-    580
-    """
-    t = float(temperature_K)
-    if not (math.isfinite(t) and t > 0.0):
-        raise ValueError(f"blackbody temperature must be a positive number of kelvin, got {t!r}")
-    with np.errstate(over="ignore"):
-        values = planck_radiance(WAVELENGTHS_NM, t)
-    if not np.any(values > 0.0):
-        raise ValueError(f"blackbody at {t:g} K emits nothing between 360 and 830 nm")
-    values = values / values.max()  # avoid denormals before the luminance scaling
-    return Spectrum(values, f"blackbody {t:g} K").scaled_to_luminance(1.0)
-
-
-def _gaussian_hat_weights(offsets_nm: np.ndarray, sigma_nm: float) -> np.ndarray:
-    """E[hat(X − x_i)] for X ~ N(0, σ²), hat the unit triangle of half-width 1 nm.
-
-    With m = −offset (the line centre relative to node i), this is the integral of the
-    Gaussian against the linear-interpolation basis function of node i, so the weights
-    sum to 1 (the hats partition unity) and keep the centroid. σ = 0 gives the hat itself.
-    """
-    from scipy.special import ndtr
-
-    m = -offsets_nm
-    if sigma_nm == 0.0:
-        return np.maximum(0.0, 1.0 - np.abs(m))
-    s = sigma_nm
-
-    def phi(z):
-        return np.exp(-0.5 * z * z) / math.sqrt(2.0 * math.pi)
-
-    zm1, z0, z1 = (-1.0 - m) / s, (0.0 - m) / s, (1.0 - m) / s
-    # E[(Y+1) 1{-1<Y<0}] + E[(1-Y) 1{0<Y<1}] for Y ~ N(m, s²), using
-    # E[Y 1{a<Y<b}] = m (Φ(zb) − Φ(za)) − s (φ(zb) − φ(za)).
-    left = (m + 1.0) * (ndtr(z0) - ndtr(zm1)) - s * (phi(z0) - phi(zm1))
-    right = (1.0 - m) * (ndtr(z1) - ndtr(z0)) + s * (phi(z1) - phi(z0))
-    return np.maximum(left + right, 0.0)
-
-
-def laser(wavelength_nm: float, fwhm_nm: float = 1.0, *,
-          normalise: Literal["luminance", "area"] = "luminance") -> Spectrum:
-    """A narrow Gaussian emission line centred on ``wavelength_nm``.
-
-    The Gaussian is projected onto the grid's linear-interpolation basis (each sample is
-    the Gaussian integrated against that sample's 1 nm triangle), not point-sampled, so the
-    line's area and centroid are exact on the 1 nm grid for any width. For fwhm < ~2 nm the
-    result is in effect a one- or two-bin triangle line with the same area and centroid
-    (``fwhm_nm = 0`` is allowed and gives exactly that); only wider lines show the Gaussian
-    profile.
-
-    Parameters
-    ----------
-    wavelength_nm : float
-        Line centre, within [360, 830] nm.
-    fwhm_nm : float
-        Full width at half maximum, ≥ 0 (σ = fwhm / (2√(2 ln 2))).
-    normalise : {"luminance", "area"}
-        ``"luminance"`` (default, like every illuminant here): luminance 1. ``"area"``:
-        unit radiant area, Σ L(λᵢ)·Δλ = 1 (1 nm steps), i.e. equal power for every colour;
-        a 400 nm line then looks much dimmer than a 555 nm one, as on the bench.
-
-    Raises
-    ------
-    ValueError
-        If the centre is off the grid or the width is negative, or (luminance mode) if the
-        line has no luminance.
-
-    Examples
-    --------
-    >>> s = laser(550.3, 0.0, normalise="area")
-    >>> [round(float(v), 6) for v in s.values[190:192]]  # 550 nm and 551 nm
-    [0.7, 0.3]
-    """
-    w0 = float(wavelength_nm)
-    fwhm = float(fwhm_nm)
-    if not (LAMBDA_MIN_NM <= w0 <= LAMBDA_MAX_NM):
-        raise ValueError(f"laser wavelength {w0!r} nm is outside {LAMBDA_MIN_NM:g}-"
-                         f"{LAMBDA_MAX_NM:g} nm")
-    if not (math.isfinite(fwhm) and fwhm >= 0.0):
-        raise ValueError(f"laser fwhm_nm must be >= 0, got {fwhm!r}")
-    sigma = fwhm / (2.0 * math.sqrt(2.0 * math.log(2.0)))
-    weights = _gaussian_hat_weights((WAVELENGTHS_NM - w0) / STEP_NM, sigma / STEP_NM)
-    # Renormalise: near 360 or 830 nm part of the line falls off the grid.
-    values = weights / (weights.sum() * STEP_NM)
-    spec = Spectrum(values, f"laser {w0:g} nm")
-    if normalise == "area":
-        return spec
-    if normalise == "luminance":
-        return spec.scaled_to_luminance(1.0)
-    raise ValueError(f"normalise must be 'luminance' or 'area', got {normalise!r}")
-
-
-# RGB upsampling ---------------------------------------------------------------------------
-
-
-@functools.lru_cache(maxsize=None)
-def srgb_basis_table() -> np.ndarray:
-    """The sRGB → reflectance basis on the grid, shape (471, 3), columns red, green, blue.
-
-    It is the Mallett–Yuksel (2019) basis shipped by colour-science
-    (``colour.recovery.MSDS_BASIS_FUNCTIONS_sRGB_MALLETT2019``, 380–780 nm at 5 nm) with
-    three changes, each small, each for a reason:
-
-    1. Interpolated linearly to 1 nm (no Sprague overshoot, so values stay in [0, 1]) and
-       extended to 360–830 nm by holding the end values constant; the basis is smooth and
-       nearly flat at both ends, and a zero tail would darken every surface's violet/red.
-    2. Each row divided by its sum, which is 1 up to the table's rounding (1e-5), so a
-       white input gives a reflectance of exactly 1.
-    3. Re-balanced by a 3×3 matrix, B' = B·(Aᵀ)⁻¹, where row i of A is the linear sRGB of
-       basis column i under D65 as integrated by :mod:`spectral.physics.colour`. The published
-       basis was fitted under a 5 nm, 380–780 nm integration; on this grid it is off by up
-       to 1.2e-3 in linear sRGB, enough to shift dark encoded colours by ~1e-2. A is within
-       1e-3 of the identity and has unit column sums (white maps to white), so B' keeps the
-       partition of unity and stays inside [0.004, 0.98]. The round trip
-       sRGB → reflectance → sRGB under D65 is then exact to rounding.
-
-    Returns
-    -------
-    numpy.ndarray
-        Read-only float64 array, shape (471, 3), every row summing to 1.
-    """
-    from spectral.physics.colour import spectrum_to_xyz, xyz_to_linear_srgb
-
-    basis = _colour.recovery.MSDS_BASIS_FUNCTIONS_sRGB_MALLETT2019
-    table = np.stack(
-        [np.interp(WAVELENGTHS_NM, basis.wavelengths, basis.values[:, i]) for i in range(3)],
-        axis=1)  # np.interp holds the end values outside 380-780 nm
-    table /= table.sum(axis=1, keepdims=True)
-    rendered = xyz_to_linear_srgb(spectrum_to_xyz(table.T * d65().values))  # (3, 3): A
-    table = table @ np.linalg.inv(rendered.T)
-    table.setflags(write=False)
-    return table
-
-
-def _check_rgb(rgb, what: str) -> np.ndarray:
-    a = np.asarray(rgb, dtype=np.float64)
-    if a.shape != (3,) or not np.all(np.isfinite(a)):
-        raise ValueError(f"{what} must be three finite numbers, got {rgb!r}")
-    if np.any(a < 0.0) or np.any(a > 1.0):
-        raise ValueError(f"{what} components must lie in [0, 1], got {rgb!r}")
-    return a
-
-
-def reflectance_from_srgb(rgb, *, encoded: bool = True) -> Spectrum:
-    """A reflectance spectrum that renders as ``rgb`` under D65 (Mallett–Yuksel 2019).
-
-    The reflectance is the basis of :func:`srgb_basis_table` weighted by the *linear* sRGB
-    components (``colour.recovery.RGB_to_sd_Mallett2019`` takes linear RGB too), so it
-    lies in [0, 1] for any input in [0, 1]³ and is smooth.
-
-    Parameters
-    ----------
-    rgb : array_like
-        Three components in [0, 1]; display-encoded sRGB (as in a colour picker) unless
-        ``encoded=False``.
-    encoded : bool
-        Whether ``rgb`` is IEC 61966-2-1 encoded (decoded before use) or already linear.
-
-    Examples
-    --------
-    >>> bool(np.allclose(reflectance_from_srgb([1, 1, 1]).values, 1.0))
-    True
-    """
-    from spectral.physics.colour import decode_srgb
-
-    a = _check_rgb(rgb, "sRGB colour")
-    linear = decode_srgb(a) if encoded else a
-    values = np.clip(srgb_basis_table() @ linear, 0.0, 1.0)  # clip: rounding guard only
-    return Spectrum(values, f"reflectance sRGB {tuple(float(c) for c in a)}")
-
-
-def light_from_rgb(rgb, *, encoded: bool = True) -> Spectrum:
-    """An emission spectrum whose colour is ``rgb``: Mallett reflectance × unit-luminance D65.
-
-    White gives exactly the D65 shape with luminance 1; other colours are not renormalised,
-    so their luminance is the colour's own (about 0.2126 R + 0.7152 G + 0.0722 B in linear
-    terms): a grey of linear 0.5 is half as bright as white.
-
-    Parameters
-    ----------
-    rgb : array_like
-        Three components in [0, 1]; encoded sRGB unless ``encoded=False``.
-    encoded : bool
-
-    Examples
-    --------
-    >>> round(light_from_rgb([1, 1, 1]).luminance(), 9)
-    1.0
-    """
-    a = _check_rgb(rgb, "light colour")
-    spec = reflectance_from_srgb(a, encoded=encoded) * d65()
-    return Spectrum(spec.values, f"light sRGB {tuple(float(c) for c in a)}")
-
-
-_NAMED = {"d65": d65, "a": illuminant_a, "e": illuminant_e, "white": illuminant_e}
-
-
-def named(name: str) -> Spectrum:
-    """Resolve an illuminant name, case-insensitively: "D65", "A", "E", "white" (= E).
-
-    Raises
-    ------
-    ValueError
-        For any other name; the message lists the valid ones.
-    """
-    key = str(name).strip().lower()
-    if key not in _NAMED:
-        raise ValueError(f"unknown spectrum name {name!r}; expected one of D65, A, E, white")
-    return _NAMED[key]()
 
 
 # Wavelength sampling ----------------------------------------------------------------------
@@ -635,8 +366,7 @@ def sample_visible_wavelengths(u, n: int = 4) -> tuple[np.ndarray, np.ndarray]:
 
 __all__ = [
     "LAMBDA_MIN_NM", "LAMBDA_MAX_NM", "STEP_NM", "WAVELENGTHS_NM", "N_WAVELENGTHS",
-    "VISIBLE_MIN_NM", "VISIBLE_MAX_NM", "PLANCK_C2_M_K",
-    "Spectrum", "constant", "from_samples", "d65", "illuminant_a", "illuminant_e",
-    "planck_radiance", "blackbody", "laser", "srgb_basis_table", "reflectance_from_srgb",
-    "light_from_rgb", "named", "visible_wavelength_pdf", "sample_visible_wavelengths",
+    "VISIBLE_MIN_NM", "VISIBLE_MAX_NM", "CMF_Y_INTEGRAL", "cmf_table", "spectrum_to_xyz",
+    "Spectrum", "constant", "from_samples", "visible_wavelength_pdf",
+    "sample_visible_wavelengths",
 ]

@@ -195,6 +195,7 @@ def _linear_rgb(spec, role: str) -> np.ndarray:
     """A scene's colour or spectrum as linear sRGB, the way the tracer reads it."""
     from spectral.device.pack import resolve_spectrum       # Warp and colour-science: lazy
     from spectral.physics import colour as C
+    from spectral.physics import illuminants as IL
     from spectral.physics import spectrum as S
 
     if role == "reflectance":
@@ -202,10 +203,10 @@ def _linear_rgb(spec, role: str) -> np.ndarray:
             return np.full(3, float(spec))
         if isinstance(spec, tuple):
             return C.decode_srgb(np.clip(np.asarray(spec, float), 0.0, 1.0))
-        s = resolve_spectrum(spec, role) * S.d65().scaled_to_luminance(1.0)
+        s = resolve_spectrum(spec, role) * IL.d65().scaled_to_luminance(1.0)
     else:
         s = resolve_spectrum(spec, role)
-    return np.asarray(C.xyz_to_linear_srgb(C.spectrum_to_xyz(s)), np.float64)
+    return np.asarray(C.xyz_to_linear_srgb(S.spectrum_to_xyz(s)), np.float64)
 
 
 def as_raster_light(light) -> RasterLight:

@@ -41,14 +41,14 @@ class RenderResult:
         return int(self.samples.min()) if self.samples.size else 0
 
     def linear_srgb(self, exposure_stops: float | None = None) -> np.ndarray:
-        from spectral.physics.colour import xyz_image_to_linear_srgb
+        from spectral.physics.display import xyz_image_to_linear_srgb
 
         e = self.exposure_stops if exposure_stops is None else exposure_stops
         return xyz_image_to_linear_srgb(self.xyz, exposure_stops=e, gamut=None)
 
     def srgb8(self, exposure_stops: float | None = None) -> np.ndarray:
         """Display sRGB, converted in bands of rows so a 4K image needs little memory."""
-        from spectral.physics.colour import xyz_image_to_srgb8
+        from spectral.physics.display import xyz_image_to_srgb8
 
         e = self.exposure_stops if exposure_stops is None else exposure_stops
         out = np.empty(self.xyz.shape, np.uint8)
@@ -59,7 +59,7 @@ class RenderResult:
 
     def out_of_gamut_fraction(self) -> float:
         """Fraction of pixels outside sRGB before gamut mapping (computed in row bands)."""
-        from spectral.physics.colour import out_of_gamut_fraction
+        from spectral.physics.display import out_of_gamut_fraction
 
         h = len(self.xyz)
         return sum(out_of_gamut_fraction(self.xyz[r0:r0 + ROW_BAND], self.exposure_stops)

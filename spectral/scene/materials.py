@@ -6,6 +6,7 @@ import math
 import warnings
 from typing import Annotated, Any, Literal, Union
 
+import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from spectral.scene.types import (RGB, VISIBLE_NM, Model, NonNegative, Positive, SceneWarning,
@@ -95,14 +96,12 @@ class Material(Model):
     @field_validator("ior")
     @classmethod
     def _ior(cls, v: Any) -> Any:
-        from spectral.physics.dispersion import make_ior
+        from spectral.physics.ior_spec import make_ior
 
         try:
             model = make_ior(v)
         except (ValueError, KeyError, TypeError) as exc:
             raise ValueError(str(exc).strip("'\"")) from None
-        import numpy as np
-
         n = np.asarray(model.n(np.linspace(VISIBLE_NM[0], VISIBLE_NM[1], 81)))
         if not np.all(np.isfinite(n)) or float(n.min()) < 1.0:
             raise ValueError(f"index of refraction {v!r} falls below 1 in the visible range "
@@ -124,6 +123,6 @@ class Material(Model):
         return self.kd if self.albedo is None else self.albedo / math.pi
 
     def ior_model(self):
-        from spectral.physics.dispersion import make_ior
+        from spectral.physics.ior_spec import make_ior
 
         return make_ior(self.ior)

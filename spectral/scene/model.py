@@ -10,7 +10,7 @@ Conventions (right-handed, Y up, metres, wavelengths in nm):
   ``I(λ) = Ka·Ia(λ)·C(λ) + Kd·Id(λ)·C(λ) + Ks·Is(λ) + Kr·Ir(λ) + Kt·It(λ)``, with the local
   terms of eq. (1)–(5). ``kd`` multiplies ``I·cos θ`` as in eq. (2); a physically Lambertian
   surface of albedo ρ has ``kd = ρ/π`` (give ``albedo`` and it is converted).
-- Light spectra are shapes normalised to unit luminance (Y = 1, see :mod:`spectral.physics.colour`);
+- Light spectra are shapes normalised to unit luminance (Y = 1, see :mod:`spectral.physics.spectrum`);
   ``intensity`` (W/sr), ``irradiance`` (W/m²), ``radiance`` or ``power`` (W) scales them.
 - Signed lens radii follow the optical convention: light travels along the lens axis, a
   radius is positive when its centre of curvature lies downstream of the surface
@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal, Union
 
+import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from spectral.scene.materials import Material, SpectrumSpec
@@ -38,8 +39,6 @@ class Transform(Model):
     scale: Positive = 1.0
 
     def matrix(self):
-        import numpy as np
-
         ax, ay, az = (math.radians(a) for a in self.rotate_deg)
         cx, sx, cy, sy, cz, sz = (math.cos(ax), math.sin(ax), math.cos(ay), math.sin(ay),
                                   math.cos(az), math.sin(az))
@@ -236,8 +235,6 @@ class Camera(Model):
 
     @model_validator(mode="after")
     def _frame(self) -> "Camera":
-        import numpy as np
-
         f = np.subtract(self.look_at, self.eye)
         if np.linalg.norm(f) == 0.0:
             raise ValueError("eye and look_at coincide")

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from spectral.physics import illuminants as IL
+from spectral.physics import rgb_spectra as RGB
 from spectral.physics import spectrum as S
 from spectral.scene.materials import SpectrumTable
 
@@ -22,7 +24,7 @@ def resolve_spectrum(spec, role: str) -> S.Spectrum:
     (absorption per metre; RGB taken as the per-channel coefficients in the same basis).
     """
     if isinstance(spec, str):
-        s = S.named(spec)
+        s = IL.named(spec)
         return s if role == "light" else s * (1.0 / s.max())
     if isinstance(spec, (int, float)):
         s = S.constant(float(spec))
@@ -30,15 +32,15 @@ def resolve_spectrum(spec, role: str) -> S.Spectrum:
     if isinstance(spec, tuple):  # an RGB triple
         rgb = np.asarray(spec, float)
         if role == "light":
-            return S.light_from_rgb(np.clip(rgb, 0, 1)).scaled_to_luminance(1.0)
+            return RGB.light_from_rgb(np.clip(rgb, 0, 1)).scaled_to_luminance(1.0)
         if role == "coefficient":
-            return S.Spectrum(S.srgb_basis_table() @ rgb)
-        return S.reflectance_from_srgb(np.clip(rgb, 0, 1))
+            return S.Spectrum(RGB.srgb_basis_table() @ rgb)
+        return RGB.reflectance_from_srgb(np.clip(rgb, 0, 1))
     assert isinstance(spec, SpectrumTable)
     if spec.blackbody_K is not None:
-        s = S.blackbody(spec.blackbody_K)
+        s = IL.blackbody(spec.blackbody_K)
     elif spec.laser_nm is not None:
-        s = S.laser(spec.laser_nm, spec.fwhm_nm)
+        s = IL.laser(spec.laser_nm, spec.fwhm_nm)
     elif spec.rgb is not None:
         return resolve_spectrum(tuple(spec.rgb), role)
     elif spec.constant is not None:

@@ -99,7 +99,7 @@ def test_unknown_scene_name():
 
 
 def test_no_colour_science_warnings_reach_the_user():
-    code = "import spectral.physics.colour, spectral.physics.spectrum; spectral.physics.spectrum.reflectance_from_srgb([0.2, 0.5, 0.7])"
+    code = "import spectral.physics.colour, spectral.physics.rgb_spectra; spectral.physics.rgb_spectra.reflectance_from_srgb([0.2, 0.5, 0.7])"
     p = subprocess.run([sys.executable, "-W", "default", "-c", code], capture_output=True,
                        text=True, cwd=ROOT)
     assert p.returncode == 0

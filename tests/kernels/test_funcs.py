@@ -7,7 +7,8 @@ import pytest
 from spectral.device.runtime import wp
 from kernels import probes
 from spectral.physics import optics
-from spectral.physics.dispersion import FRAUNHOFER_NM, make_ior
+from spectral.physics.dispersion import FRAUNHOFER_NM
+from spectral.physics.ior_spec import make_ior
 from spectral.physics.spectrum import sample_visible_wavelengths
 
 DEV = "cpu"

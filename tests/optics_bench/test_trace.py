@@ -1,6 +1,6 @@
 """The optics bench: trace_path's events, the float64 twin, the physics checks, the commands.
 
-Expected values are closed forms written here or in spectral/physics_checks.py, never
+Expected values are closed forms written here or in spectral/optics_bench/cases.py (from the numpy reference optics), never
 numbers recorded from the code under test.
 """
 
@@ -11,10 +11,12 @@ import numpy as np
 import pytest
 
 from spectral.scene import builtin as scenes
+from spectral.optics_bench import cases
 from spectral.optics_bench import check as pc
 from spectral.optics_bench import PathTracer, trace_path, trace_paths
 from spectral.optics_bench.float64 import float64_source
 from spectral.cli import main
+from spectral.physics import elements
 from spectral.errors import UserError
 
 N_GLASS = 1.5
@@ -167,19 +169,21 @@ def test_physics_checks(family, precision):
 
 def test_check_closed_forms_against_known_numbers():
     # published: N-BK7 n_d = 1.5168; water n ≈ 1.333 at 589 nm; Descartes 42° and 51°
-    assert pc.index_of("N-BK7", 587.5618) == pytest.approx(1.5168, abs=1e-4)
-    assert pc.index_of("water", 589.0) == pytest.approx(1.3330, abs=5e-4)
-    assert math.degrees(pc.descartes_rainbow(1.333, 1)) == pytest.approx(42.0, abs=0.1)
-    assert math.degrees(pc.descartes_rainbow(1.333, 2)) == pytest.approx(50.9, abs=0.2)
+    assert cases.index_of("N-BK7", 587.5618) == pytest.approx(1.5168, abs=1e-4)
+    assert cases.index_of("water", 589.0) == pytest.approx(1.3330, abs=5e-4)
+    assert math.degrees(elements.rainbow_angle(1.333, 1)) == pytest.approx(42.0, abs=0.1)
+    assert math.degrees(elements.rainbow_angle(1.333, 2)) == pytest.approx(50.9, abs=0.2)
     # minimum deviation through the symmetric ray, and the slab shift at 0° and small t
     n, a = 1.5, math.radians(60)
     th = math.asin(n * math.sin(a / 2))
-    assert pc.prism_deviation(th, a, n) == pytest.approx(pc.prism_min_deviation(a, n))
-    assert pc.slab_shift(1.0, 0.0, 1.5) == 0.0
+    _, dev = elements.prism_deviation(th, a, n)
+    assert dev == pytest.approx(elements.prism_min_deviation(a, n))
+    assert elements.slab_lateral_shift(1.0, 0.0, 1.5) == 0.0
     # a thin lens's exact paraxial limit: the exact trace approaches the paraxial BFL
-    f, bfl = pc.thick_lens_bfl(1.5, 1.0, -1.0, 1e-6)
+    f = elements.thick_lens_focal_length(1.5, 1.0, -1.0, 1e-6)
+    bfl = elements.back_focal_length(1.5, 1.0, -1.0, 1e-6)
     assert f == pytest.approx(1.0, rel=1e-5)
-    assert pc.exact_marginal_bfl(1.5, 1.0, -1.0, 1e-6, 1e-4) == pytest.approx(bfl, rel=1e-6)
+    assert cases.exact_marginal_bfl(1.5, 1.0, -1.0, 1e-6, 1e-4) == pytest.approx(bfl, rel=1e-6)
 
 
 # --------------------------------------------------------------------------- commands
@@ -255,7 +259,7 @@ def test_singlet_and_prism_against_optiland(precision, atol_m, atol_deg):
         o.wavelengths.add(value=wl_um, is_primary=True)
         return o
 
-    lens = pc.LENS  # metres; optiland works in mm
+    lens = cases.LENS  # metres; optiland works in mm
     lens_tracer = PathTracer({"materials": {"g": {"kt": 1.0, "ior": "N-BK7"}},
                               "objects": [{"type": "lens", **lens, "material": "g"}]}, precision)
     prism_tracer = PathTracer({"materials": {"g": {"kt": 1.0, "ior": "N-SF11"}},
@@ -273,9 +277,9 @@ def test_singlet_and_prism_against_optiland(precision, atol_m, atol_deg):
         r = singlet.trace_generic(0.0, 0.0, 0.0, heights * 1e3 / semi_mm, lam * 1e-3)
         y, z, m, nz = (np.asarray(v, float) for v in (r.y, r.z, r.M, r.N))
         expect = (z - y * nz / m) * 1e-3 - lens["thickness"]
-        np.testing.assert_allclose(pc._lens_bfl_traced(lens_tracer, lam, heights), expect,
+        np.testing.assert_allclose(cases._lens_bfl_traced(lens_tracer, lam, heights), expect,
                                    atol=atol_m, rtol=0)
-        dev = pc._prism_deviation_traced(prism_tracer, lam, theta1)
+        dev = cases._prism_deviation_traced(prism_tracer, lam, theta1)
         for th, got in zip(theta1, dev):
             o = system([{"thickness": 10.0, "material": "N-SF11", "is_stop": True, "rx": th},
                         {"thickness": 20.0, "rx": th - math.radians(60.0)}], 1.0, lam * 1e-3)

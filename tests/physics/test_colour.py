@@ -1,4 +1,5 @@
-"""Tests of spectral.physics.colour: normalisation, sRGB, white balance and the gamut policy."""
+"""Tests of spectral.physics.colour and .display: normalisation, sRGB, white balance and the
+gamut policy."""
 
 from __future__ import annotations
 
@@ -9,6 +10,9 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from spectral.physics import colour as sc
+from spectral.physics import display as disp
+from spectral.physics import illuminants as il
+from spectral.physics import rgb_spectra as rs
 from spectral.physics import spectrum as sp
 from spectral.physics._quiet import colour
 
@@ -23,7 +27,7 @@ def as_sd(spectrum: sp.Spectrum) -> colour.SpectralDistribution:
 def hue_angle_xy(xyz) -> np.ndarray:
     """Hue as the angle of the chromaticity around D65's, in radians (dominant wavelength)."""
     xy = colour.XYZ_to_xy(xyz)
-    white = colour.XYZ_to_xy(sp.d65().to_xyz())
+    white = colour.XYZ_to_xy(il.d65().to_xyz())
     d = xy - white
     return np.arctan2(d[..., 1], d[..., 0])
 
@@ -36,24 +40,24 @@ def angle_diff(a, b) -> np.ndarray:
 
 
 def test_cmf_table_is_cie_1931_on_the_grid():
-    table = sc.cmf_table()
+    table = sp.cmf_table()
     assert table.shape == (471, 3) and table.dtype == np.float64
     np.testing.assert_array_equal(table, CMFS.values)
-    assert sc.CMF_Y_INTEGRAL == pytest.approx(np.sum(CMFS.values[:, 1]) * 1.0, rel=1e-15)
-    assert sc.CMF_Y_INTEGRAL == pytest.approx(106.857, abs=1e-3)
+    assert sp.CMF_Y_INTEGRAL == pytest.approx(np.sum(CMFS.values[:, 1]) * 1.0, rel=1e-15)
+    assert sp.CMF_Y_INTEGRAL == pytest.approx(106.857, abs=1e-3)
 
 
 def test_flat_spectrum_has_unit_luminance():
-    assert sc.spectrum_to_xyz(np.ones(471))[1] == pytest.approx(1.0, rel=1e-15)
+    assert sp.spectrum_to_xyz(np.ones(471))[1] == pytest.approx(1.0, rel=1e-15)
     assert sp.constant(0.25).luminance() == pytest.approx(0.25, rel=1e-15)
 
 
 def _test_spectra():
     return {
-        "D65": sp.d65(),
-        "blackbody 3000 K": sp.blackbody(3000.0),
-        "reflectance x D65": sp.reflectance_from_srgb([0.8, 0.3, 0.1]) * sp.d65(),
-        "laser 600 nm": sp.laser(600.0, 5.0),
+        "D65": il.d65(),
+        "blackbody 3000 K": il.blackbody(3000.0),
+        "reflectance x D65": rs.reflectance_from_srgb([0.8, 0.3, 0.1]) * il.d65(),
+        "laser 600 nm": il.laser(600.0, 5.0),
     }
 
 
@@ -63,7 +67,7 @@ def test_xyz_equals_colour_science_integration(name):
     # colour's 'Integration' with explicit k = 1/∫ȳ is exactly this module's convention.
     k = 1.0 / np.sum(CMFS.values[:, 1])
     ref = colour.sd_to_XYZ(as_sd(s), CMFS, method="Integration", k=k)
-    np.testing.assert_allclose(sc.spectrum_to_xyz(s), ref, rtol=1e-10)
+    np.testing.assert_allclose(sp.spectrum_to_xyz(s), ref, rtol=1e-10)
     # With colour's default k (its [0, 100] scale) chromaticity and luminance ratios agree.
     default = colour.sd_to_XYZ(as_sd(s), CMFS, method="Integration")
     flat = colour.sd_to_XYZ(as_sd(sp.constant(1.0)), CMFS, method="Integration")
@@ -76,27 +80,27 @@ def test_xyz_equals_colour_science_integration(name):
 def test_reflectance_luminance_matches_colour_object_colour_convention():
     # colour normalises object colours so that a perfect reflector has Y = 100 under the
     # illuminant; with a unit-luminance D65 ours is the same on the [0, 1] scale.
-    refl = sp.reflectance_from_srgb([0.4, 0.7, 0.2])
-    d65 = as_sd(sp.d65())
+    refl = rs.reflectance_from_srgb([0.4, 0.7, 0.2])
+    d65 = as_sd(il.d65())
     ref = colour.sd_to_XYZ(as_sd(refl), CMFS, d65, method="Integration") / 100.0
-    np.testing.assert_allclose((refl * sp.d65()).to_xyz(), ref, rtol=1e-10)
+    np.testing.assert_allclose((refl * il.d65()).to_xyz(), ref, rtol=1e-10)
 
 
 def test_spectrum_to_xyz_is_vectorised():
     rng = np.random.default_rng(0)
     values = rng.random((2, 3, 471))
-    out = sc.spectrum_to_xyz(values)
+    out = sp.spectrum_to_xyz(values)
     assert out.shape == (2, 3, 3)
-    np.testing.assert_allclose(out[1, 2], sc.spectrum_to_xyz(values[1, 2]))
+    np.testing.assert_allclose(out[1, 2], sp.spectrum_to_xyz(values[1, 2]))
     with pytest.raises(ValueError):
-        sc.spectrum_to_xyz(np.ones(470))
+        sp.spectrum_to_xyz(np.ones(470))
 
 
 # XYZ <-> sRGB ---------------------------------------------------------------------------
 
 
 def test_d65_is_srgb_white():
-    rgb = sc.xyz_to_linear_srgb(sp.d65().to_xyz())
+    rgb = sc.xyz_to_linear_srgb(il.d65().to_xyz())
     np.testing.assert_allclose(rgb / rgb.max(), 1.0, atol=1e-3)
     np.testing.assert_allclose(rgb, 1.0, atol=1e-12)
     # Independent: colour's own D65 table, integration and IEC sRGB matrix.
@@ -125,18 +129,18 @@ def test_transfer_function_is_iec_61966_2_1():
 
 
 def test_white_furnace_under_e_with_adaptation():
-    xyz = sp.illuminant_e().to_xyz()  # a flat white reflector under illuminant E
+    xyz = il.illuminant_e().to_xyz()  # a flat white reflector under illuminant E
     np.testing.assert_allclose(sc.xyz_to_linear_srgb(xyz, white="E"), 1.0, atol=1e-9)
     # The default is D65-balanced: illuminant E then looks warm (pinkish), not neutral.
     r, g, b = sc.xyz_to_linear_srgb(xyz)
     assert r > g > b
-    np.testing.assert_allclose(sc.xyz_to_linear_srgb(sp.illuminant_a().to_xyz(), white="A"),
+    np.testing.assert_allclose(sc.xyz_to_linear_srgb(il.illuminant_a().to_xyz(), white="A"),
                                1.0, atol=1e-9)
 
 
 def test_e_adaptation_is_cat02_von_kries():
     xyz = np.random.default_rng(4).random((10, 3))
-    w_e, w_d65 = sp.illuminant_e().to_xyz(), sp.d65().to_xyz()
+    w_e, w_d65 = il.illuminant_e().to_xyz(), il.d65().to_xyz()
     adapted = colour.adaptation.chromatic_adaptation_VonKries(xyz, w_e, w_d65, transform="CAT02")
     np.testing.assert_allclose(sc.xyz_to_linear_srgb(xyz, white="E"),
                                sc.xyz_to_linear_srgb(adapted), atol=1e-12)
@@ -155,8 +159,8 @@ def test_exposure_stops():
 def test_laser_hues_run_blue_green_red():
     hues, dominant = [], []
     for lam in (450.0, 550.0, 650.0):
-        rgb = sc.xyz_to_linear_srgb(sp.laser(lam).to_xyz() * 0.2)
-        mapped, oog = sc.gamut_map(rgb)
+        rgb = sc.xyz_to_linear_srgb(il.laser(lam).to_xyz() * 0.2)
+        mapped, oog = disp.gamut_map(rgb)
         assert oog  # pure spectral colours lie outside sRGB
         dominant.append(int(np.argmax(mapped)))
         hue_deg = colour.RGB_to_HSV(mapped)[0] * 360.0
@@ -168,11 +172,11 @@ def test_laser_hues_run_blue_green_red():
 
 def test_desaturate_keeps_luminance_and_hue_better_than_clip():
     lams = np.arange(400.0, 701.0, 10.0)
-    xyz = np.stack([sp.laser(lam).to_xyz() * 0.3 for lam in lams])
+    xyz = np.stack([il.laser(lam).to_xyz() * 0.3 for lam in lams])
     rgb = sc.xyz_to_linear_srgb(xyz)
     errors = {}
     for method in ("desaturate", "clip"):
-        mapped, oog = sc.gamut_map(rgb, method)
+        mapped, oog = disp.gamut_map(rgb, method)
         assert oog.all()
         back = sc.linear_srgb_to_xyz(mapped)
         y_err = np.abs(back[:, 1] - xyz[:, 1])
@@ -188,19 +192,19 @@ def test_desaturate_keeps_luminance_and_hue_better_than_clip():
 def test_in_gamut_colours_unchanged():
     rgb = np.random.default_rng(8).random((100, 3))
     for method in ("desaturate", "clip"):
-        mapped, oog = sc.gamut_map(rgb, method)
+        mapped, oog = disp.gamut_map(rgb, method)
         np.testing.assert_array_equal(mapped, rgb)
         assert not oog.any()
 
 
 def test_gamut_extremes():
-    mapped, oog = sc.gamut_map(np.array([[2.0, 3.0, 0.5], [-0.5, -0.1, 0.2], [1.0, 1.0, 1.0]]))
+    mapped, oog = disp.gamut_map(np.array([[2.0, 3.0, 0.5], [-0.5, -0.1, 0.2], [1.0, 1.0, 1.0]]))
     np.testing.assert_array_equal(mapped[0], 1.0)  # Y > 1: display white
     np.testing.assert_array_equal(mapped[1], 0.0)  # Y < 0: black
     np.testing.assert_array_equal(mapped[2], 1.0)
     assert oog.tolist() == [True, True, False]
     with pytest.raises(ValueError):
-        sc.gamut_map(np.zeros(3), "nearest")
+        disp.gamut_map(np.zeros(3), "nearest")
 
 
 rgb_arrays = hnp.arrays(np.float64, st.integers(1, 20).map(lambda n: (n, 3)),
@@ -211,9 +215,9 @@ rgb_arrays = hnp.arrays(np.float64, st.integers(1, 20).map(lambda n: (n, 3)),
 @given(rgb_arrays)
 def test_gamut_map_output_in_range_keeps_y_and_hue(rgb):
     for method in ("desaturate", "clip"):
-        mapped, _ = sc.gamut_map(rgb, method)
+        mapped, _ = disp.gamut_map(rgb, method)
         assert np.all(np.isfinite(mapped)) and mapped.min() >= 0.0 and mapped.max() <= 1.0
-    mapped, _ = sc.gamut_map(rgb, "desaturate")
+    mapped, _ = disp.gamut_map(rgb, "desaturate")
     y_in, y_out = rgb @ sc.luminance_weights(), mapped @ sc.luminance_weights()
     ok = (y_in > 1e-3) & (y_in < 1.0 - 1e-3)
     np.testing.assert_allclose(y_out[ok], y_in[ok], atol=1e-9)
@@ -230,27 +234,27 @@ def test_gamut_map_output_in_range_keeps_y_and_hue(rgb):
 
 
 def test_image_conversion_and_out_of_gamut_fraction():
-    white = sp.d65().to_xyz()
+    white = il.d65().to_xyz()
     img = np.stack([
         np.stack([white, white * 0.18]),
-        np.stack([np.zeros(3), sp.laser(520.0).to_xyz() * 0.2]),
+        np.stack([np.zeros(3), il.laser(520.0).to_xyz() * 0.2]),
     ])
-    out = sc.xyz_image_to_srgb8(img)
+    out = disp.xyz_image_to_srgb8(img)
     assert out.dtype == np.uint8 and out.shape == (2, 2, 3)
     assert out[0, 0].tolist() == [255, 255, 255] and out[1, 0].tolist() == [0, 0, 0]
     grey = int(np.rint(colour.cctf_encoding(0.18, "sRGB") * 255))
     assert out[0, 1].tolist() == [grey] * 3
-    assert sc.out_of_gamut_fraction(img) == 0.25
-    linear = sc.xyz_image_to_linear_srgb(img, exposure_stops=1.0)
+    assert disp.out_of_gamut_fraction(img) == 0.25
+    linear = disp.xyz_image_to_linear_srgb(img, exposure_stops=1.0)
     assert linear.dtype == np.float32 and linear.shape == (2, 2, 3)
     np.testing.assert_allclose(linear[0, 1], 0.36, rtol=1e-6)
-    raw = sc.xyz_image_to_linear_srgb(img, gamut=None)
+    raw = disp.xyz_image_to_linear_srgb(img, gamut=None)
     assert raw.min() < 0.0  # unmapped spectral green
-    assert sc.xyz_image_to_srgb8(img, gamut="clip").shape == (2, 2, 3)
+    assert disp.xyz_image_to_srgb8(img, gamut="clip").shape == (2, 2, 3)
 
 
 def test_non_finite_pixels_are_an_error():
     img = np.zeros((2, 2, 3))
     img[1, 1, 0] = np.nan
     with pytest.raises(ValueError, match="NaN"):
-        sc.xyz_image_to_srgb8(img)
+        disp.xyz_image_to_srgb8(img)

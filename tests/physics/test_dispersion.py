@@ -1,4 +1,5 @@
-"""Tests of spectral.physics.dispersion: formulas, units, the packed form and the spec parser."""
+"""Tests of spectral.physics.dispersion, .abbe and .ior_spec: formulas, units, the packed form
+and the spec parser."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from spectral.physics.abbe import abbe_number, cauchy_from_abbe, fit_cauchy
 from spectral.physics.dispersion import (
     FRAUNHOFER_NM,
     KIND_CODES,
@@ -16,15 +18,12 @@ from spectral.physics.dispersion import (
     CauchyIOR,
     ConstantIOR,
     SellmeierIOR,
-    abbe_number,
-    cauchy_from_abbe,
     cauchy_through,
-    fit_cauchy,
     ior_from_params,
-    make_ior,
     n_cauchy,
     n_sellmeier,
 )
+from spectral.physics.ior_spec import make_ior
 
 # SCHOTT N-BK7 catalogue data: n_d = 1.51680, V_d = 64.17.
 BK7_B = (1.03961212, 0.231792344, 1.01046945)

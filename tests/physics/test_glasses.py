@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from spectral.physics.dispersion import FRAUNHOFER_NM, PARAMS_LENGTH, abbe_number
+from spectral.physics.abbe import abbe_number
+from spectral.physics.dispersion import FRAUNHOFER_NM, PARAMS_LENGTH
 from spectral.physics.glasses import GLASSES, Glass, UnknownGlassError, describe, glass, glass_names
 
 D = FRAUNHOFER_NM["d"]

@@ -1,4 +1,5 @@
-"""Tests of spectral.physics.optics against Snell's law, the Fresnel equations and closed forms."""
+"""Tests of spectral.physics.optics and .elements against Snell's law, the Fresnel equations
+and closed forms."""
 
 from __future__ import annotations
 
@@ -10,22 +11,24 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize_scalar
 
-from spectral.physics.optics import (
+from spectral.physics.elements import (
     back_focal_length,
+    prism_deviation,
+    prism_min_deviation,
+    rainbow_angle,
+    slab_lateral_shift,
+    thick_lens_focal_length,
+)
+from spectral.physics.optics import (
     brewster_angle,
     critical_angle,
     fresnel_conductor,
     fresnel_dielectric,
     fresnel_p,
     fresnel_s,
-    prism_deviation,
-    prism_min_deviation,
-    rainbow_angle,
     reflect,
     refract,
-    slab_lateral_shift,
     snell_angle,
-    thick_lens_focal_length,
 )
 
 AIR, WATER, CROWN, HEAVY = 1.00029, 1.33, 1.52, 1.65

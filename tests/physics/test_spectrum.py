@@ -1,4 +1,5 @@
-"""Tests of spectral.physics.spectrum against closed forms and colour-science's own data."""
+"""Tests of spectral.physics.spectrum, .illuminants and .rgb_spectra against closed forms and
+colour-science's own data."""
 
 from __future__ import annotations
 
@@ -11,6 +12,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import integrate, stats
 
+from spectral.physics import illuminants as il
+from spectral.physics import rgb_spectra as rs
 from spectral.physics import spectrum as sp
 from spectral.physics._quiet import colour
 
@@ -71,7 +74,7 @@ def test_arithmetic():
 
 
 def test_scaled_to_luminance():
-    s = sp.blackbody(2000.0).scaled_to_luminance(3.5)
+    s = il.blackbody(2000.0).scaled_to_luminance(3.5)
     assert s.luminance() == pytest.approx(3.5, rel=1e-12)
     with pytest.raises(ValueError):
         sp.constant(0.0).scaled_to_luminance()
@@ -82,45 +85,45 @@ def test_scaled_to_luminance():
 
 @pytest.mark.parametrize("name", ["D65", "A", "E", "white", "d65"])
 def test_named_illuminants_have_unit_luminance(name):
-    assert sp.named(name).luminance() == pytest.approx(1.0, rel=1e-12)
+    assert il.named(name).luminance() == pytest.approx(1.0, rel=1e-12)
 
 
 def test_named_rejects_unknown():
     with pytest.raises(ValueError, match="D65"):
-        sp.named("D50")
+        il.named("D50")
 
 
 def test_d65_is_the_cie_table_up_to_scale():
     table = colour.SDS_ILLUMINANTS["D65"]
     nodes = table.wavelengths[(table.wavelengths >= 360)]
-    ratio = sp.d65()(nodes) / table[nodes]
+    ratio = il.d65()(nodes) / table[nodes]
     np.testing.assert_allclose(ratio, ratio[0], rtol=1e-12)
     # Beyond colour's table (780 nm) CIE 015 defines D65 by the daylight basis; its
     # published 5 nm values there agree with this to the table's rounding.
     xy = colour.temperature.CCT_to_xy_CIE_D(6500 * 1.4388 / 1.4380)
     daylight = colour.sd_CIE_illuminant_D_series(xy)
     tail = np.arange(785.0, 831.0, 5.0)
-    np.testing.assert_allclose(sp.d65()(tail) / ratio[0], daylight[tail], rtol=1e-12)
+    np.testing.assert_allclose(il.d65()(tail) / ratio[0], daylight[tail], rtol=1e-12)
 
 
 def test_illuminant_a_is_the_cie_closed_form():
     lam = sp.WAVELENGTHS_NM
     c2 = 1.435e7  # nm K, the value fixed in the CIE definition of illuminant A
     s_a = 100 * (560 / lam) ** 5 * (np.exp(c2 / (2848 * 560)) - 1) / (np.exp(c2 / (2848 * lam)) - 1)
-    ratio = sp.illuminant_a().values / s_a
+    ratio = il.illuminant_a().values / s_a
     np.testing.assert_allclose(ratio, ratio[0], rtol=1e-10)
-    np.testing.assert_allclose(xy_of(sp.illuminant_a()), [0.44757, 0.40745], atol=5e-5)
+    np.testing.assert_allclose(xy_of(il.illuminant_a()), [0.44757, 0.40745], atol=5e-5)
 
 
 def test_d65_chromaticity_is_the_cie_value():
-    np.testing.assert_allclose(xy_of(sp.d65()), [0.31272, 0.32903], atol=1e-5)
+    np.testing.assert_allclose(xy_of(il.d65()), [0.31272, 0.32903], atol=1e-5)
 
 
 # Blackbody ------------------------------------------------------------------------------
 
 
 def test_blackbody_wien_displacement_5000K():
-    s = sp.blackbody(5000.0)
+    s = il.blackbody(5000.0)
     i = int(np.argmax(s.values))
     y0, y1, y2 = s.values[i - 1:i + 2]
     peak = sp.WAVELENGTHS_NM[i] + 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2)  # parabola vertex
@@ -130,24 +133,24 @@ def test_blackbody_wien_displacement_5000K():
 @pytest.mark.parametrize("temperature_K", [1500.0, 3000.0, 10000.0])
 def test_blackbody_shape_is_plancks_law(temperature_K):
     lam_m = sp.WAVELENGTHS_NM * 1e-9
-    ref = colour.colorimetry.planck_law(lam_m, temperature_K, c2=sp.PLANCK_C2_M_K)
-    ratio = sp.blackbody(temperature_K).values / ref
+    ref = colour.colorimetry.planck_law(lam_m, temperature_K, c2=il.PLANCK_C2_M_K)
+    ratio = il.blackbody(temperature_K).values / ref
     np.testing.assert_allclose(ratio, ratio[0], rtol=1e-10)
 
 
 def test_blackbody_6504K_is_near_d65_and_cooler_is_redder():
-    np.testing.assert_allclose(xy_of(sp.blackbody(6504.0)), xy_of(sp.d65()), atol=0.01)
-    x = [xy_of(sp.blackbody(t))[0] for t in (2000.0, 3000.0, 6500.0, 12000.0)]
+    np.testing.assert_allclose(xy_of(il.blackbody(6504.0)), xy_of(il.d65()), atol=0.01)
+    x = [xy_of(il.blackbody(t))[0] for t in (2000.0, 3000.0, 6500.0, 12000.0)]
     assert x == sorted(x, reverse=True)
     # Independent reference: the CIE 1960 UCS Planckian locus of colour-science.
-    uv = colour.UCS_to_uv(colour.XYZ_to_UCS(sp.blackbody(3000.0).to_xyz()))
+    uv = colour.UCS_to_uv(colour.XYZ_to_UCS(il.blackbody(3000.0).to_xyz()))
     np.testing.assert_allclose(uv, colour.temperature.CCT_to_uv_Planck1900(3000.0), atol=2e-4)
 
 
 @pytest.mark.parametrize("bad", [0.0, -10.0, float("nan"), float("inf")])
 def test_blackbody_rejects_bad_temperatures(bad):
     with pytest.raises(ValueError):
-        sp.blackbody(bad)
+        il.blackbody(bad)
 
 
 # Laser lines ----------------------------------------------------------------------------
@@ -156,7 +159,7 @@ def test_blackbody_rejects_bad_temperatures(bad):
 @pytest.mark.parametrize("fwhm_nm", [0.0, 0.1, 0.5, 1.0, 2.0, 10.0])
 @pytest.mark.parametrize("centre_nm", [450.0, 532.0, 632.8, 700.25])
 def test_laser_area_and_centroid_are_exact(centre_nm, fwhm_nm):
-    s = sp.laser(centre_nm, fwhm_nm, normalise="area")
+    s = il.laser(centre_nm, fwhm_nm, normalise="area")
     area = np.sum(s.values) * sp.STEP_NM
     assert area == pytest.approx(1.0, abs=1e-12)
     assert np.all(s.values >= 0.0)
@@ -169,7 +172,7 @@ def test_laser_area_and_centroid_are_exact(centre_nm, fwhm_nm):
 def test_wide_laser_has_the_gaussian_width():
     fwhm = 10.0
     sigma = fwhm / (2 * math.sqrt(2 * math.log(2)))
-    s = sp.laser(550.3, fwhm, normalise="area")
+    s = il.laser(550.3, fwhm, normalise="area")
     var = np.sum(s.values * (sp.WAVELENGTHS_NM - 550.3) ** 2)
     # Projection onto 1 nm hats adds the hat's variance, 1/6 nm².
     assert var == pytest.approx(sigma**2 + 1.0 / 6.0, rel=1e-6)
@@ -180,19 +183,19 @@ def test_wide_laser_has_the_gaussian_width():
 
 def test_narrow_laser_xyz_is_the_cmf_at_its_wavelength():
     for lam in (450, 555, 610):
-        xyz = sp.laser(float(lam), 0.0, normalise="area").to_xyz()
+        xyz = il.laser(float(lam), 0.0, normalise="area").to_xyz()
         ref = colour.wavelength_to_XYZ(lam) / np.sum(colour.MSDS_CMFS[CIE_1931].values[:, 1])
         np.testing.assert_allclose(xyz, ref, rtol=1e-12)
 
 
 def test_laser_default_unit_luminance_and_edges():
-    assert sp.laser(610.0).luminance() == pytest.approx(1.0, rel=1e-12)
-    edge = sp.laser(360.0, 4.0, normalise="area")
+    assert il.laser(610.0).luminance() == pytest.approx(1.0, rel=1e-12)
+    edge = il.laser(360.0, 4.0, normalise="area")
     assert np.sum(edge.values) == pytest.approx(1.0, abs=1e-12)
     with pytest.raises(ValueError):
-        sp.laser(900.0)
+        il.laser(900.0)
     with pytest.raises(ValueError):
-        sp.laser(500.0, -1.0)
+        il.laser(500.0, -1.0)
 
 
 # RGB upsampling -------------------------------------------------------------------------
@@ -202,13 +205,13 @@ def render_under_d65(reflectance: sp.Spectrum) -> np.ndarray:
     """Encoded sRGB of a reflectance lit by unit-luminance D65 (white reflector: Y = 1)."""
     from spectral.physics.colour import encode_srgb, xyz_to_linear_srgb
 
-    return encode_srgb(xyz_to_linear_srgb((reflectance * sp.d65()).to_xyz()))
+    return encode_srgb(xyz_to_linear_srgb((reflectance * il.d65()).to_xyz()))
 
 
 def test_srgb_reflectance_round_trip_grid():
     levels = np.linspace(0.0, 1.0, 6)
     for rgb in np.stack(np.meshgrid(levels, levels, levels), -1).reshape(-1, 3):
-        np.testing.assert_allclose(render_under_d65(sp.reflectance_from_srgb(rgb)), rgb,
+        np.testing.assert_allclose(render_under_d65(rs.reflectance_from_srgb(rgb)), rgb,
                                    atol=1e-3)
 
 
@@ -219,7 +222,7 @@ def test_srgb_reflectance_round_trip_through_colour_science():
     d65 = colour.SDS_ILLUMINANTS["D65"].copy().align(cmfs.shape)
     rng = np.random.default_rng(7)
     for rgb in rng.random((20, 3)):
-        r = sp.reflectance_from_srgb(rgb)
+        r = rs.reflectance_from_srgb(rgb)
         sd = colour.SpectralDistribution(r.values, sp.WAVELENGTHS_NM)
         xyz = colour.sd_to_XYZ(sd, cmfs, d65, method="Integration") / 100.0
         linear = colour.XYZ_to_sRGB(xyz, apply_cctf_encoding=False)
@@ -230,49 +233,49 @@ def test_reflectance_is_mallett_basis_extended_constant():
     rng = np.random.default_rng(3)
     for rgb in rng.random((10, 3)):
         ref = colour.recovery.RGB_to_sd_Mallett2019(rgb)  # takes linear RGB
-        ours = sp.reflectance_from_srgb(rgb, encoded=False)
+        ours = rs.reflectance_from_srgb(rgb, encoded=False)
         # The only change is the documented 3x3 re-balance, which is within 1e-3.
         np.testing.assert_allclose(ours(ref.wavelengths), ref.values, atol=1e-3)
         np.testing.assert_allclose(ours.values[:20], ours(380.0))
         np.testing.assert_allclose(ours.values[-50:], ours(780.0))
     enc = np.array([0.2, 0.6, 0.9])
     np.testing.assert_allclose(
-        sp.reflectance_from_srgb(enc).values,
-        sp.reflectance_from_srgb(colour.cctf_decoding(enc, "sRGB"), encoded=False).values,
+        rs.reflectance_from_srgb(enc).values,
+        rs.reflectance_from_srgb(colour.cctf_decoding(enc, "sRGB"), encoded=False).values,
         rtol=1e-12)
 
 
 def test_white_and_black_reflectances():
-    np.testing.assert_allclose(sp.reflectance_from_srgb([1, 1, 1]).values, 1.0, atol=1e-12)
-    np.testing.assert_allclose(sp.reflectance_from_srgb([0, 0, 0]).values, 0.0, atol=1e-15)
+    np.testing.assert_allclose(rs.reflectance_from_srgb([1, 1, 1]).values, 1.0, atol=1e-12)
+    np.testing.assert_allclose(rs.reflectance_from_srgb([0, 0, 0]).values, 0.0, atol=1e-15)
     with pytest.raises(ValueError):
-        sp.reflectance_from_srgb([1.2, 0.0, 0.0])
+        rs.reflectance_from_srgb([1.2, 0.0, 0.0])
     with pytest.raises(ValueError):
-        sp.reflectance_from_srgb([0.5, 0.5])
+        rs.reflectance_from_srgb([0.5, 0.5])
 
 
 @settings(max_examples=200, deadline=None)
 @given(st.tuples(*[st.floats(0.0, 1.0, allow_nan=False)] * 3))
 def test_reflectance_stays_in_unit_interval(rgb):
-    values = sp.reflectance_from_srgb(rgb).values
+    values = rs.reflectance_from_srgb(rgb).values
     assert values.min() >= 0.0 and values.max() <= 1.0
 
 
 def test_light_from_rgb():
-    np.testing.assert_allclose(sp.light_from_rgb([1, 1, 1]).values, sp.d65().values,
+    np.testing.assert_allclose(rs.light_from_rgb([1, 1, 1]).values, il.d65().values,
                                rtol=1e-12)
     from spectral.physics.colour import xyz_to_linear_srgb
 
     rgb = np.array([0.9, 0.4, 0.1])
-    light = sp.light_from_rgb(rgb)
+    light = rs.light_from_rgb(rgb)
     np.testing.assert_allclose(xyz_to_linear_srgb(light.to_xyz()),
                                colour.cctf_decoding(rgb, "sRGB"), atol=1e-9)
-    grey = sp.light_from_rgb([0.5, 0.5, 0.5], encoded=False)
+    grey = rs.light_from_rgb([0.5, 0.5, 0.5], encoded=False)
     assert grey.luminance() == pytest.approx(0.5, rel=1e-9)
 
 
 def test_basis_table_partition_of_unity():
-    table = sp.srgb_basis_table()
+    table = rs.srgb_basis_table()
     assert table.shape == (471, 3)
     np.testing.assert_allclose(table.sum(axis=1), 1.0, atol=1e-12)
     assert table.min() > 0.0 and table.max() < 1.0

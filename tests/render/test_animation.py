@@ -2,34 +2,14 @@
 
 from __future__ import annotations
 
-import functools
-import os
-import subprocess
-import sys
-import textwrap
-import time
 
 import numpy as np
 import pytest
 
-from spectral.errors import CheckpointError, UserError
+from spectral.errors import UserError
 from spectral.render import render
-from spectral.render.checkpoint import read_checkpoint
-from spectral.render.plan import passes
 
-SCENE, SIZE, SPP = "whitted", (48, 32), 4
-
-
-@pytest.fixture(scope="module")
-def reference():
-    """The local threaded render every other path must reproduce bit for bit."""
-    return render(SCENE, size=SIZE, spp=SPP)
-
-
-def assert_same_image(a, b):
-    assert np.array_equal(a.xyz, b.xyz), f"max |diff| = {np.abs(a.xyz - b.xyz).max()}"
-    assert np.array_equal(a.samples, b.samples)
-    assert a.rays == b.rays
+SCENE, SIZE, SPP = "whitted", (48, 32), 4   # as the reference of conftest.py
 
 
 def test_sweeps_parse_and_move_the_scene():

@@ -3,8 +3,6 @@ checkpoint cut short or corrupted is refused with one line, never read."""
 
 from __future__ import annotations
 
-import functools
-import os
 import subprocess
 import sys
 import textwrap
@@ -13,27 +11,15 @@ import time
 import numpy as np
 import pytest
 
-from spectral.errors import CheckpointError, UserError
+from spectral.errors import CheckpointError
 from spectral.render import render
 from spectral.render.checkpoint import read_checkpoint
 from spectral.render.plan import passes
 
-SCENE, SIZE, SPP = "whitted", (48, 32), 4
+SCENE, SIZE, SPP = "whitted", (48, 32), 4   # as the reference of conftest.py
 
 
-@pytest.fixture(scope="module")
-def reference():
-    """The local threaded render every other path must reproduce bit for bit."""
-    return render(SCENE, size=SIZE, spp=SPP)
-
-
-def assert_same_image(a, b):
-    assert np.array_equal(a.xyz, b.xyz), f"max |diff| = {np.abs(a.xyz - b.xyz).max()}"
-    assert np.array_equal(a.samples, b.samples)
-    assert a.rays == b.rays
-
-
-def test_interrupted_then_resumed_equals_uninterrupted(reference, tmp_path):
+def test_interrupted_then_resumed_equals_uninterrupted(reference, tmp_path, same_image):
     ck = tmp_path / "r.ckpt"
     # A time budget that is spent at once stops after the first pass, like a kill would.
     part = render(SCENE, size=SIZE, spp=SPP, checkpoint=ck, time_budget=1e-9)
@@ -42,16 +28,16 @@ def test_interrupted_then_resumed_equals_uninterrupted(reference, tmp_path):
     # the first pass of 2 tiles is done, of 2 tiles × the schedule's passes
     assert (head["units_done"], head["units"]) == (2, 2 * len(passes(SPP)))
     done = render(SCENE, size=SIZE, spp=SPP, checkpoint=ck, resume=True)
-    assert_same_image(done, reference)
+    same_image(done, reference)
     assert done.extra["resumed"] is True
     # A finished checkpoint resumes to the same image without rendering anything.
-    assert_same_image(render(SCENE, size=SIZE, spp=SPP, checkpoint=ck, resume=True), reference)
+    same_image(render(SCENE, size=SIZE, spp=SPP, checkpoint=ck, resume=True), reference)
 
 
-def test_checkpointed_render_without_interruption_is_the_plain_render(reference, tmp_path):
+def test_checkpointed_render_without_interruption_is_the_plain_render(reference, tmp_path, same_image):
     res = render(SCENE, size=SIZE, spp=SPP, checkpoint=tmp_path / "c.ckpt",
                  checkpoint_every=0.0)
-    assert_same_image(res, reference)
+    same_image(res, reference)
 
 
 def _checkpoint_bytes(tmp_path) -> bytes:
@@ -117,7 +103,7 @@ def test_cli_refuses_a_damaged_checkpoint_with_one_line(tmp_path, capsys):
         assert not out.exists()
 
 
-def test_killed_client_keeps_its_last_checkpoint(reference, tmp_path):
+def test_killed_client_keeps_its_last_checkpoint(reference, tmp_path, same_image):
     """SIGKILL a rendering process; what it left resumes to the uninterrupted image."""
     ck = tmp_path / "k.ckpt"
     script = textwrap.dedent(f"""
@@ -147,7 +133,7 @@ def test_killed_client_keeps_its_last_checkpoint(reference, tmp_path):
     done = render(SCENE, size=SIZE, spp=SPP, spp_per_pass=1, checkpoint=ck, resume=True)
     # the uninterrupted render with the same pass split (each pass sums its samples in
     # float32 inside the kernel, so another split rounds differently)
-    assert_same_image(done, render(SCENE, size=SIZE, spp=SPP, spp_per_pass=1))
+    same_image(done, render(SCENE, size=SIZE, spp=SPP, spp_per_pass=1))
 
 
 def test_units_arriving_out_of_order_are_merged_in_pass_order():

@@ -7,32 +7,15 @@ from __future__ import annotations
 
 import functools
 import os
-import subprocess
 import sys
-import textwrap
-import time
 
 import numpy as np
 import pytest
 
-from spectral.errors import CheckpointError, UserError
 from spectral.render import render
 from spectral.render.checkpoint import read_checkpoint
-from spectral.render.plan import passes
 
-SCENE, SIZE, SPP = "whitted", (48, 32), 4
-
-
-@pytest.fixture(scope="module")
-def reference():
-    """The local threaded render every other path must reproduce bit for bit."""
-    return render(SCENE, size=SIZE, spp=SPP)
-
-
-def assert_same_image(a, b):
-    assert np.array_equal(a.xyz, b.xyz), f"max |diff| = {np.abs(a.xyz - b.xyz).max()}"
-    assert np.array_equal(a.samples, b.samples)
-    assert a.rays == b.rays
+SCENE, SIZE, SPP = "whitted", (48, 32), 4   # as the reference of conftest.py
 
 
 @pytest.fixture(scope="module")
@@ -53,16 +36,16 @@ def client():
     cloudpickle.unregister_pickle_by_value(sys.modules[__name__])
 
 
-def test_local_cluster_render_equals_local_render(client, reference):
+def test_local_cluster_render_equals_local_render(client, reference, same_image):
     # Small tiles: units finish out of order and must be held for the ordered merge; the
     # default tile size gives one unit per pass.
     for tile in (16, None):
         res = render(SCENE, client=client, size=SIZE, spp=SPP, tile=tile)
-        assert_same_image(res, reference)
+        same_image(res, reference)
         assert res.extra["workers"] == 2
 
 
-def test_distributed_interrupt_and_resume(client, reference, tmp_path):
+def test_distributed_interrupt_and_resume(client, reference, tmp_path, same_image):
     ck = tmp_path / "d.ckpt"
     part = render(SCENE, client=client, size=SIZE, spp=SPP, tile=16,
                               checkpoint=ck, time_budget=1e-9)
@@ -71,10 +54,10 @@ def test_distributed_interrupt_and_resume(client, reference, tmp_path):
     assert part.samples.min() < SPP
     done = render(SCENE, client=client, size=SIZE, spp=SPP, checkpoint=ck,
                               resume=True)
-    assert_same_image(done, reference)
+    same_image(done, reference)
     again = render(SCENE, client=client, size=SIZE, spp=SPP, checkpoint=ck,
                                resume=True)               # finished: nothing left to run
-    assert_same_image(again, reference)
+    same_image(again, reference)
 
 
 def _kill_once(marker: str, tile: int, pass_index: int, u) -> None:
@@ -84,7 +67,7 @@ def _kill_once(marker: str, tile: int, pass_index: int, u) -> None:
         os._exit(1)
 
 
-def test_killed_worker_does_not_change_the_image(client, reference, tmp_path):
+def test_killed_worker_does_not_change_the_image(client, reference, tmp_path, same_image):
     marker = tmp_path / "killed"
     pids = set(client.run(os.getpid).values())
     res = render(SCENE, client=client, size=SIZE, spp=SPP, tile=16,
@@ -92,7 +75,7 @@ def test_killed_worker_does_not_change_the_image(client, reference, tmp_path):
     assert marker.exists(), "the hook did not run"
     client.wait_for_workers(2, timeout=60)
     assert set(client.run(os.getpid).values()) != pids, "no worker process was replaced"
-    assert_same_image(res, reference)
+    same_image(res, reference)
 
 
 def test_distributed_frames_equal_local_frames(client, tmp_path):

@@ -6,7 +6,6 @@ import math
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import imageio.v3 as iio
@@ -41,7 +40,7 @@ def test_conductor_mirror_reflects_its_fresnel_reflectance(metal):
     Y = render(_mirror_scene(metal)).xyz[..., 1].mean()
     n, k = conductor_nk(metal)
     R = fresnel_conductor(1.0, n + 1j * k)
-    from spectral.physics.colour import cmf_table
+    from spectral.physics.spectrum import cmf_table
 
     ybar = cmf_table()[:, 1]
     expect = float((R * ybar).sum() / ybar.sum())   # Y of R(λ) under a flat spectrum
@@ -99,10 +98,16 @@ def test_spot_light_cone():
                           "cone_deg": 20.0, "falloff_deg": 2.0, "intensity": 20.0})
     spot["objects"] = spot["objects"][:1]
     Y = render(spot).xyz[..., 1]
-    # lit inside radius 3·tan 18° = 0.97 m, dark beyond 3·tan 20° = 1.09 m
+    # fully lit inside radius 3·tan 18° = 0.97 m, dark beyond 3·tan 20° = 1.09 m
     px = 4.0 / 96
     r = np.hypot(*np.meshgrid((np.arange(96) + 0.5) * px - 2, (np.arange(96) + 0.5) * px - 2))
-    assert Y[r < 0.9].min() > 0.0 and np.all(Y[r > 1.15] == 0.0)
+    # inside: Lambert, eq. (2), under a point source: (ρ/π)·I·cos θ/d², cos θ = 3/d
+    d = np.sqrt(9.0 + r * r)
+    expected = 0.8 / math.pi * 20.0 * (3.0 / d) / d ** 2
+    # per pixel within the noise of 16 wavelength samples, over the disc to 0.3 %
+    np.testing.assert_allclose(Y[r < 0.9], expected[r < 0.9], rtol=0.03)
+    assert Y[r < 0.9].mean() == pytest.approx(expected[r < 0.9].mean(), rel=3e-3)
+    assert np.all(Y[r > 1.15] == 0.0)
 
 
 def test_image_texture_and_background(tmp_path):
@@ -122,15 +127,21 @@ def test_image_texture_and_background(tmp_path):
     }
     from spectral.scene import parse_scene
 
+    data["render"]["spp"] = 64
     rgb = xyz_to_linear_srgb(render(parse_scene(data, base_dir=tmp_path)).xyz)
-    # texture u = x/4, wrapped: x in (-2, 0) maps to (0.5, 1), the blue half; x > 0 red
-    assert rgb[8, 4, 2] > 5 * rgb[8, 4, 0]
-    assert rgb[8, 28, 0] > 5 * rgb[8, 28, 2]
-    # an equirectangular background seen by rays escaping the scene
+    # texture u = x/4, wrapped: x in (-2, 0) maps to (0.5, 1), the blue half; x > 0 red. The
+    # texels become reflectances (Mallett–Yuksel 2019) seen under a unit-luminance D65
+    # ambient, eq. (4) with Ka = Ia = 1: the texel's own linear sRGB comes back
+    np.testing.assert_allclose(rgb[8, 4], [0.0, 0.0, 1.0], atol=0.03)
+    np.testing.assert_allclose(rgb[8, 28], [1.0, 0.0, 0.0], atol=0.03)
+    # an equirectangular background seen by rays escaping the scene: the orthographic rays
+    # all look along −z, u = 0.5, between texel 7 (red) and texel 8 (blue), which the
+    # bilinear lookup blends half and half, at unit radiance under D65
     data["objects"] = []
     data["render"]["background"] = {"type": "image", "file": "tex.png", "radiance": 1.0}
-    bg = render(parse_scene(data, base_dir=tmp_path)).xyz
-    assert np.isfinite(bg).all() and bg[..., 1].mean() > 0.0
+    bg = xyz_to_linear_srgb(render(parse_scene(data, base_dir=tmp_path)).xyz)
+    np.testing.assert_allclose(bg.reshape(-1, 3).mean(0), [0.5, 0.0, 0.5], atol=0.01)
+    np.testing.assert_allclose(bg, np.broadcast_to([0.5, 0.0, 0.5], bg.shape), atol=0.04)
 
 
 def test_retroreflection_returns_light_towards_the_source():
@@ -143,9 +154,14 @@ def test_retroreflection_returns_light_towards_the_source():
             "objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1],
                          "material": "m"}],
         }
-    plain = render(scene(0.0)).xyz[..., 1].mean()
-    retro = render(scene(0.9)).xyz[..., 1].mean()
-    assert retro > 5 * plain
+    plain = render(scene(0.0)).xyz[..., 1]
+    retro = render(scene(0.9)).xyz[..., 1]
+    # the light sits at the eye, so the direction back to the light is the view direction
+    # everywhere and the lobe is at its peak: Y = I/d²·(Kd·cos θ + retro), against I/d²·Kd·cos θ
+    c = (np.arange(16) + 0.5) / 16 * 2 - 1
+    x, y = np.meshgrid(c * 4 * math.tan(math.radians(10.0)), -c * 4 * math.tan(math.radians(10.0)))
+    cos_t = 4.0 / np.sqrt(16.0 + x * x + y * y)
+    np.testing.assert_allclose(retro / plain, 1.0 + 0.9 / (0.05 * cos_t), rtol=2e-3)
 
 
 def test_frosted_glass_blurs_what_is_behind_it():

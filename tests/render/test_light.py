@@ -8,7 +8,7 @@ import pytest
 
 from spectral.scene import builtin as scenes
 from spectral.scene import read_scene_data
-from spectral.physics.dispersion import make_ior
+from spectral.physics.ior_spec import make_ior
 from spectral.render import render as render_combined
 from spectral.scene import load_scene
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from spectral.scene import builtin as scenes
-from spectral.physics import optics
+from spectral.physics import elements, optics
 from spectral.geometry.camera import camera_frame, primary_ray
 from spectral.physics.colour import xyz_to_linear_srgb
 from spectral.render import render
@@ -153,7 +153,7 @@ def test_glass_slab_lateral_shift():
     level = 0.5 * (row.max() + row.min())
     i = int(np.argmax(np.diff(np.sign(row - level)) != 0))
     x_edge = x[i] + (level - row[i]) / (row[i + 1] - row[i]) * (x[i + 1] - x[i])
-    expect = optics.slab_lateral_shift(thick, theta, n)
+    expect = elements.slab_lateral_shift(thick, theta, n)
     assert abs(x_edge) == pytest.approx(expect, abs=0.5 * width_m / 400)
 
 
