@@ -11,6 +11,10 @@ import argparse
 
 from spectral.cli.registry import command
 from spectral.errors import UserError
+from spectral.optics_bench.check import FAMILIES
+from spectral.optics_bench.check import main as check_main
+from spectral.optics_bench.diagram import draw_diagram
+from spectral.optics_bench.trace import trace_path
 
 D_LINE_NM = 587.5618
 
@@ -56,8 +60,6 @@ def _add_trace(p: argparse.ArgumentParser) -> None:
 @command("trace", "print the events of one ray (reflect, refract, tir, absorb, escape)",
          _add_trace)
 def _run_trace(args) -> int:
-    from spectral.optics_bench.trace import trace_path
-
     path = trace_path(args.scene, parse_vec3(args.origin, "--origin"),
                       parse_vec3(args.direction, "--direction"), args.wavelength,
                       max_events=args.max_events, branch=parse_branch(args.branch),
@@ -93,8 +95,6 @@ def _add_diagram(p: argparse.ArgumentParser) -> None:
 @command("diagram", "draw a plane section of the optics with rays at several wavelengths "
          "(matplotlib PNG)", _add_diagram)
 def _run_diagram(args) -> int:
-    from spectral.optics_bench.diagram import draw_diagram
-
     try:
         lams = [float(w) for w in args.wavelengths.split(",") if w.strip()]
     except ValueError:
@@ -125,8 +125,6 @@ def _extent(text: str) -> tuple[float, float, float, float]:
 
 
 def _add_check(p: argparse.ArgumentParser) -> None:
-    from spectral.optics_bench.check import FAMILIES
-
     p.add_argument("--precision", choices=("float32", "float64", "both"), default="both",
                    help="which arithmetic to check (default both)")
     p.add_argument("--only", default=None,
@@ -138,8 +136,6 @@ def _add_check(p: argparse.ArgumentParser) -> None:
 @command("check", "run the physics checks through trace_path against closed forms; exit 1 if "
          "any fails", _add_check)
 def _run_check(args) -> int:
-    from spectral.optics_bench.check import FAMILIES, main
-
     fams = None
     if args.only:
         fams = [f.strip() for f in args.only.split(",") if f.strip()]
@@ -147,4 +143,4 @@ def _run_check(args) -> int:
         if bad:
             raise UserError(f"--only: unknown family {bad[0]!r} (known: {', '.join(FAMILIES)})")
     precs = ("float32", "float64") if args.precision == "both" else (args.precision,)
-    return main(precs, fams, None if args.output == "-" else args.output)
+    return check_main(precs, fams, None if args.output == "-" else args.output)

@@ -13,6 +13,8 @@ import sys
 
 import warp as wp
 
+from spectral.errors import ParameterError
+
 wp.config.log_level = wp.LOG_WARNING  # no greeting, no "module loaded" lines
 
 
@@ -39,8 +41,6 @@ __all__ = ["wp", "check_device"]
 
 def check_device(device: str) -> None:
     """Refuse (one line) a Warp device this machine does not have."""
-    from spectral.errors import ParameterError
-
     if device == "cpu":
         return
     names = [str(d) for d in wp.get_devices()]

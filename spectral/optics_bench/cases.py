@@ -35,15 +35,19 @@ LINES = ("F", "d", "C")
 APEX_DEG = 60.0
 
 #: Tolerance per (family, precision); the issue's value unless a note says otherwise.
+# float64 tolerances sit 10-100x above what the float64 twin measures (Snell and Fresnel
+# ~1e-16, the slab ~6e-11 of t from the 1e-10 ray offset, prisms ~1e-13°, lenses ~8e-11 of f,
+# rainbows ~4e-10° from the parabola fit of the extremum, reversal ~9e-11 m), so a float64
+# regression to float32 arithmetic anywhere fails them.
 TOLERANCES = {
-    "snell": {"float32": 1e-5, "float64": 1e-5},        # rad
-    "fresnel": {"float32": 1e-5, "float64": 1e-5},      # absolute, R and T
+    "snell": {"float32": 1e-5, "float64": 1e-12},       # rad
+    "fresnel": {"float32": 1e-5, "float64": 1e-12},     # absolute, R and T
     "tir": {"float32": 0.0, "float64": 0.0},            # mis-classified angles
-    "slab": {"float32": 1e-5, "float64": 1e-5},         # fraction of t
-    "prism": {"float32": 1e-3, "float64": 1e-6},        # degrees
-    "lens": {"float32": 1e-3, "float64": 1e-3},         # fraction of f
-    "rainbow": {"float32": 0.05, "float64": 0.05},      # degrees
-    "reverse": {"float32": 1e-4, "float64": 1e-8},      # m, on a scene of size ~1 m
+    "slab": {"float32": 1e-5, "float64": 1e-9},         # fraction of t
+    "prism": {"float32": 1e-3, "float64": 1e-10},       # degrees
+    "lens": {"float32": 1e-3, "float64": 1e-8},         # fraction of f
+    "rainbow": {"float32": 0.05, "float64": 1e-7},      # degrees
+    "reverse": {"float32": 1e-4, "float64": 1e-9},      # m, on a scene of size ~1 m
 }
 
 

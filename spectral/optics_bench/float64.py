@@ -23,10 +23,11 @@ import ast
 import hashlib
 import importlib
 import importlib.util
-import os
 import sys
 import threading
 from pathlib import Path
+
+from spectral.render.output import write_text
 
 PACKAGE = "_spectral_f64"
 KERNEL_MODULES = ("codes", "structs", "rng", "spectra", "optics", "geometry", "scene_query",
@@ -158,9 +159,7 @@ def modules():
         for name, text in sources.items():
             target = pkg / name
             if not target.is_file() or target.read_text("utf-8") != text:
-                tmp = pkg / f".{name}.{os.getpid()}.tmp"
-                tmp.write_text(text, "utf-8")
-                os.replace(tmp, target)  # atomic: other processes see the old or new file
+                write_text(target, text)  # atomic: other processes see the old or new file
         spec = importlib.util.spec_from_file_location(
             PACKAGE, pkg / "__init__.py", submodule_search_locations=[str(pkg)])
         module = importlib.util.module_from_spec(spec)

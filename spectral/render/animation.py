@@ -22,6 +22,7 @@ import numpy as np
 from spectral.errors import UserError
 from spectral.render.api import render
 from spectral.render.driver import StopSignal
+from spectral.render.executors import connect, require_distributed
 from spectral.render.output import atomic_write, write_text
 from spectral.render.sweep import Sweep, parse_sweep
 from spectral.scene import LoadedScene, load_scene
@@ -69,8 +70,6 @@ def _local_frames(scenes_: list, kw: dict, threads, progress: bool, stop: StopSi
 
 def _dask_frames(scenes_: list, kw: dict, client, scheduler, workers):
     """(index, result) of each frame as its task finishes on Dask."""
-    from spectral.render.executors import connect, require_distributed
-
     dd = require_distributed()
     own = client is None
     cluster = None

@@ -9,6 +9,7 @@ from typing import Annotated, Any, Literal, Union
 import numpy as np
 from pydantic import Field, field_validator, model_validator
 
+from spectral.physics.ior_spec import make_ior
 from spectral.scene.types import (RGB, VISIBLE_NM, Model, NonNegative, Positive, SceneWarning,
                                   Unit)
 
@@ -96,8 +97,6 @@ class Material(Model):
     @field_validator("ior")
     @classmethod
     def _ior(cls, v: Any) -> Any:
-        from spectral.physics.ior_spec import make_ior
-
         try:
             model = make_ior(v)
         except (ValueError, KeyError, TypeError) as exc:
@@ -123,6 +122,4 @@ class Material(Model):
         return self.kd if self.albedo is None else self.albedo / math.pi
 
     def ior_model(self):
-        from spectral.physics.ior_spec import make_ior
-
         return make_ior(self.ior)
