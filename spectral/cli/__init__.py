@@ -13,7 +13,7 @@ from importlib.metadata import PackageNotFoundError, version
 import sys
 import warnings
 
-from spectral.cli import bench, optics, raster, render, scenes  # noqa: F401  (commands)
+from spectral.cli import bench, export, optics, raster, render, scenes  # noqa: F401  (commands)
 from spectral.cli.registry import COMMANDS, FLAGS, Parser
 from spectral.errors import ParameterError, UserError
 

@@ -1,20 +1,33 @@
-"""Loading scenes: TOML files, built-in names and dicts, validated into a :class:`LoadedScene`.
+"""Loading scenes: TOML files, standard input, TOML text, built-in names and dicts, validated
+into a :class:`LoadedScene`, which :meth:`LoadedScene.replace` copies with changes.
 
-Every validation error becomes one line naming the source, the field and the value.
+Every validation error becomes one line naming the source, the field and the value; a valid
+scene that is probably a mistake gives a :class:`~spectral.scene.SceneWarning` naming it.
 """
 
 from __future__ import annotations
 
+import sys
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, Mapping
 
 from pydantic import ValidationError
 
 from spectral.errors import SceneError
 from spectral.scene import builtin
-from spectral.scene.materials import ImageTexture
-from spectral.scene.model import MeshObject, Scene
+from spectral.scene.checks import check_files as _check_files
+from spectral.scene.checks import warn_scene
+from spectral.scene.edit import apply_changes, merge
+from spectral.scene.locations import field_path, message, pick
+from spectral.scene.model import Scene
+from spectral.scene.schema import json_schema
+
+__all__ = ["LoadedScene", "load_scene", "parse_scene", "read_scene_data", "json_schema",
+           "summary"]
+
+STDIN = "-"
 
 
 @dataclass(frozen=True)
@@ -29,6 +42,27 @@ class LoadedScene:
         p = Path(file).expanduser()
         return p if p.is_absolute() else self.base_dir / p
 
+    def replace(self, changes: Mapping[str, Any] | None = None, /,
+                **fields: Any) -> "LoadedScene":
+        """A copy with changes at dotted field paths, validated as a file is.
+
+        ``changes`` maps paths to values: ``{"materials.glass.ior": 1.6, "render.spp": 64,
+        "objects.0.radius": 0.5}`` (list entries by index; ``objects[0].radius`` is the same
+        path). Keywords are paths too, ``__`` for the dots: ``replace(render__spp=64)``;
+        ``replace(render={"spp": 64})`` merges into the table. A dict merges into a table,
+        anything else replaces the value. Relative files still resolve against
+        ``base_dir``.
+
+        Raises
+        ------
+        SceneError
+            One line naming the source and the path, as a file's error does.
+        """
+        merged = dict(changes or {})
+        merged.update({k.replace("__", "."): v for k, v in fields.items()})
+        data = apply_changes(self.model.model_dump(exclude_unset=True), merged, self.source)
+        return parse_scene(data, self.source, self.base_dir)
+
     def __getattr__(self, item):
         # Forward scene fields (camera, render, ...) to the model; never the dataclass's own
         # fields or dunders, which an unpickler looks up before they exist.
@@ -37,54 +71,12 @@ class LoadedScene:
         return getattr(self.model, item)
 
 
-def _loc_to_str(loc: tuple) -> str:
-    out = ""
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        elif part in _TAGS or part.startswith(("function-", "literal[", "float", "str",
-                                                "constrained-", "bool", "json-or-python",
-                                                "dict[", "tuple[", "list[", "int",
-                                                "SpectrumTable", "lax-or-strict")):
-            continue
-        else:
-            out += ("." if out else "") + part
-    return out
-
-
-_TAGS = {"sphere", "plane", "box", "prism", "lens", "mesh", "point", "spot", "directional",
-         "area", "beam", "checker", "image"}
-
-
-def _message(err: dict) -> str:
-    kind, msg = err["type"], err["msg"]
-    value = err.get("input")
-    if kind == "extra_forbidden":
-        return f"unknown key (value {value!r})"
-    if kind == "missing":
-        return "missing required field"
-    if kind == "union_tag_invalid":
-        ctx = err.get("ctx", {})
-        return f"unknown type {ctx.get('tag')!r} (expected one of {ctx.get('expected_tags')})"
-    msg = msg.removeprefix("Value error, ")
-    shown = repr(value) if not isinstance(value, dict) else "{...}"
-    return f"{msg} (got {shown})"
-
-
-def _is_type_mismatch(err: dict) -> bool:
-    t = err["type"]
-    return t.endswith(("_type", "_parsing")) or t in ("literal_error", "is_instance_of")
-
-
-def _pick(errors: list[dict]) -> dict:
-    # A union reports one error per alternative. The useful one is the alternative whose
-    # type matched the input but whose value did not; then the most specific (deepest).
-    return max(errors, key=lambda e: (not _is_type_mismatch(e), len(e["loc"])))
-
-
 def parse_scene(data: dict, source: str = "<dict>", base_dir: Path | None = None,
-                check_files: bool = True) -> LoadedScene:
+                check_files: bool = True, warn: bool = True) -> LoadedScene:
     """Validate a scene dict (the TOML's shape) into a :class:`LoadedScene`.
+
+    ``warn`` issues the scene's :class:`~spectral.scene.SceneWarning` lines (no objects,
+    nothing that gives light, a material that reflects more than it receives).
 
     Raises
     ------
@@ -95,14 +87,11 @@ def parse_scene(data: dict, source: str = "<dict>", base_dir: Path | None = None
     try:
         model = Scene.model_validate(data)
     except ValidationError as exc:
-        errs = exc.errors()
-        first = errs[0]
-        same = [e for e in errs if e["loc"][:2] == first["loc"][:2]]
-        e = _pick(same)
-        field = _loc_to_str(e["loc"])
+        e = pick(exc.errors())
+        field = field_path(e["loc"])
         if e["type"] == "union_tag_invalid":
             field += "." + str(e.get("ctx", {}).get("discriminator", "type")).strip("'")
-        raise SceneError(_message(e), source=source, field=field) from None
+        raise SceneError(message(e), source=source, field=field) from None
     bad = model.unknown_material()
     if bad is not None:
         known = ", ".join(sorted(model.materials)) or "none defined"
@@ -111,28 +100,23 @@ def parse_scene(data: dict, source: str = "<dict>", base_dir: Path | None = None
     loaded = LoadedScene(model, source, base)
     if check_files:
         _check_files(loaded)
+    if warn:
+        warn_scene(loaded)
     return loaded
 
 
-def _check_files(scene: LoadedScene) -> None:
-    def need(path: str, field: str) -> None:
-        p = scene.resolve(path)
-        if not p.is_file():
-            raise SceneError(f"file not found: {p}", source=scene.source, field=field)
-
-    for i, obj in enumerate(scene.model.objects):
-        if isinstance(obj, MeshObject):
-            need(obj.file, f"objects[{i}].file")
-    for name, mat in scene.model.materials.items():
-        if isinstance(mat.texture, ImageTexture):
-            need(mat.texture.file, f"materials.{name}.texture.file")
-    bg = scene.model.render.background
-    if bg.type == "image" and bg.file:
-        need(bg.file, "render.background.file")
-
-
 def load_scene(source: str | Path | dict, overrides: dict | None = None) -> LoadedScene:
-    """Load a scene from a TOML path, a built-in scene name, or a dict.
+    """Load a scene from a dict, a TOML file, a built-in scene's name, TOML text or stdin.
+
+    ``source`` is one of:
+
+    - a dict of the TOML's shape (relative files resolve against the current folder);
+    - a path (``str`` or :class:`~pathlib.Path`) of a TOML file (relative files in it
+      resolve against the file's folder);
+    - ``"-"``: TOML read from standard input (relative files: the current folder);
+    - a string that is not an existing file and contains a newline or ``=``: TOML text
+      itself (relative files: the current folder);
+    - otherwise the name of a built-in scene (``spectral scenes`` lists them).
 
     ``overrides`` is merged into the top-level tables (e.g. ``{"render": {"spp": 64}}``)
     before validation, so the result is validated as a whole.
@@ -142,45 +126,71 @@ def load_scene(source: str | Path | dict, overrides: dict | None = None) -> Load
     else:
         data, name, base = read_scene_data(source)
     if overrides:
-        data = _merge(data, overrides)
+        data = merge(data, overrides)
     return parse_scene(data, name, base)
 
 
 def read_scene_data(source: str | Path) -> tuple[dict, str, Path]:
-    """Read the raw dict of a TOML file or a built-in scene (by name)."""
+    """The raw dict of a scene, its source's name and the folder relative files resolve
+    against, from a TOML file, ``"-"`` (standard input), TOML text or a built-in name (as
+    :func:`load_scene` reads ``source``)."""
+    if isinstance(source, Path):
+        return _read_file(source.expanduser())
     text = str(source)
+    if text == STDIN:
+        return _parse(_stdin_bytes(), "<stdin>"), "<stdin>", Path.cwd()
     path = Path(text).expanduser()
-    if path.suffix.lower() != ".toml" and not path.exists():
-        found = builtin.find(text)
-        if found is None:
-            raise SceneError(f"no such file or built-in scene (built-ins: "
-                             f"{', '.join(builtin.names())})", source=text)
-        path = found
-    if not path.is_file():
-        raise SceneError("no such file", source=str(path))
+    if _exists(path):
+        return _read_file(path)
+    if "\n" not in text and path.suffix.lower() == ".toml":
+        raise SceneError("no such file", source=text)
+    if "\n" in text or "=" in text:
+        return _parse(text.encode("utf-8"), "<string>"), "<string>", Path.cwd()
+    found = builtin.find(text)
+    if found is None:
+        raise SceneError(f"no such file or built-in scene (built-ins: "
+                         f"{', '.join(builtin.names())})", source=text)
+    return _read_file(found)
+
+
+def _exists(path: Path) -> bool:
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        return path.exists()
+    except (OSError, ValueError):  # a name too long, or with a NUL: not a file
+        return False
+
+
+def _read_file(path: Path) -> tuple[dict, str, Path]:
+    if path.is_dir():
+        raise SceneError("is a folder, not a scene file", source=str(path))
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise SceneError("no such file", source=str(path)) from None
+    except OSError as exc:
+        raise SceneError(f"cannot read: {exc.strerror or exc}", source=str(path)) from None
+    return _parse(raw, str(path)), str(path), path.parent
+
+
+def _stdin_bytes() -> bytes:
+    stream = sys.stdin
+    if stream is None or stream.isatty():
+        raise SceneError("standard input is a terminal: pipe a scene in "
+                         "(spectral export NAME | spectral render - ...)", source="<stdin>")
+    buffer = getattr(stream, "buffer", None)
+    return buffer.read() if buffer is not None else stream.read().encode("utf-8")
+
+
+def _parse(raw: bytes, name: str) -> dict:
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise SceneError(f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset "
+                         f"{exc.start})", source=name) from None
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise SceneError(f"not valid TOML: {exc}", source=str(path)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SceneError(f"cannot read: {exc}", source=str(path)) from None
-    return data, str(path), path.parent
-
-
-def _merge(base: dict, extra: dict) -> dict:
-    out = dict(base)
-    for k, v in extra.items():
-        out[k] = _merge(out.get(k, {}), v) if isinstance(v, dict) and isinstance(
-            out.get(k), dict) else v
-    return out
-
-
-def json_schema() -> dict:
-    """The JSON Schema of the scene format (what ``spectral schema`` prints)."""
-    schema = Scene.model_json_schema()
-    schema["title"] = "spectral scene"
-    schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
-    return schema
+        raise SceneError(f"not valid TOML: {exc}", source=name) from None
 
 
 def summary(scene: LoadedScene) -> str:

@@ -2,236 +2,62 @@
 
 The model is declared once, as pydantic models, so the same declaration validates TOML files
 and Python dicts, names the field in every error, and yields the JSON Schema that
-``spectral schema`` prints. Models are frozen: a loaded scene is a value.
+``spectral schema`` prints and ``docs/scene-format.md`` tabulates. Every field says its
+meaning, unit and range. Models are frozen: a loaded scene is a value.
 
-Conventions (right-handed, Y up, metres, wavelengths in nm):
+Conventions (right-handed, Y up, metres, angles in degrees, wavelengths in nm):
 
 - A material holds the coefficients of the Whitted model, eq. (11):
   ``I(λ) = Ka·Ia(λ)·C(λ) + Kd·Id(λ)·C(λ) + Ks·Is(λ) + Kr·Ir(λ) + Kt·It(λ)``, with the local
   terms of eq. (1)–(5). ``kd`` multiplies ``I·cos θ`` as in eq. (2); a physically Lambertian
   surface of albedo ρ has ``kd = ρ/π`` (give ``albedo`` and it is converted).
 - Light spectra are shapes normalised to unit luminance (Y = 1, see :mod:`spectral.physics.spectrum`);
-  ``intensity`` (W/sr), ``irradiance`` (W/m²), ``radiance`` or ``power`` (W) scales them.
-- Signed lens radii follow the optical convention: light travels along the lens axis, a
-  radius is positive when its centre of curvature lies downstream of the surface
-  (biconvex: R1 > 0, R2 < 0). ``inf`` (TOML's own literal) is a flat face.
+  ``intensity`` (W/sr), ``irradiance`` (W/m²), ``radiance`` (W/(m²·sr)) or ``power`` (W)
+  scales them (:mod:`spectral.scene.lights`).
+- Objects and signed lens radii: :mod:`spectral.scene.objects`.
 """
 
 from __future__ import annotations
 
-import math
-from typing import Annotated, Literal, Union
+from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, model_validator
 
-from spectral.scene.materials import Material, SpectrumSpec
-from spectral.scene.types import Direction, Model, NonNegative, Positive, Vec3
+from spectral.scene.lights import (AreaLight, BeamLight, DirectionalLight, PointLight,
+                                   SceneLight, SpotLight)
+from spectral.scene.materials import SPECTRUM_TEXT, Material, SpectrumSpec
+from spectral.scene.objects import (Box, Lens, MeshObject, Plane, Prism, SceneObject, Sphere,
+                                    Transform)
+from spectral.scene.types import Model, NonNegative, Positive, Vec3, described
 
-
-# --------------------------------------------------------------------------- transforms
-
-class Transform(Model):
-    """Scale (uniform), then rotate about X, Y, Z in that order (degrees), then translate."""
-
-    translate: Vec3 = (0.0, 0.0, 0.0)
-    rotate_deg: Vec3 = (0.0, 0.0, 0.0)
-    scale: Positive = 1.0
-
-    def matrix(self):
-        ax, ay, az = (math.radians(a) for a in self.rotate_deg)
-        cx, sx, cy, sy, cz, sz = (math.cos(ax), math.sin(ax), math.cos(ay), math.sin(ay),
-                                  math.cos(az), math.sin(az))
-        rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-        ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-        rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-        m = np.eye(4)
-        m[:3, :3] = rz @ ry @ rx * self.scale
-        m[:3, 3] = self.translate
-        return m
-
-
-# --------------------------------------------------------------------------- objects
-
-class _Object(Model):
-    material: str | Material
-    transform: Transform = Transform()
-    name: str = ""
-
-
-class Sphere(_Object):
-    type: Literal["sphere"]
-    center: Vec3 = (0.0, 0.0, 0.0)
-    radius: Positive
-
-
-class Plane(_Object):
-    """An infinite plane, or a rectangle (``size``) or a disk (``radius``) in it."""
-
-    type: Literal["plane"]
-    point: Vec3 = (0.0, 0.0, 0.0)
-    normal: Direction = (0.0, 1.0, 0.0)
-    u_axis: Vec3 | None = None
-    size: tuple[Positive, Positive] | None = None
-    radius: Positive | None = None
-
-
-    @model_validator(mode="after")
-    def _bounded(self) -> "Plane":
-        if self.size is not None and self.radius is not None:
-            raise ValueError("give size (rectangle) or radius (disk), not both")
-        return self
-
-
-class Box(_Object):
-    type: Literal["box"]
-    center: Vec3 = (0.0, 0.0, 0.0)
-    size: tuple[Positive, Positive, Positive]
-
-
-class Prism(_Object):
-    """A triangular prism: an isosceles triangle (base ``side``, apex angle) extruded along z.
-
-    In its own frame the base lies on y = 0, centred at x = 0, the apex points to +y.
-    """
-
-    type: Literal["prism"]
-    side: Positive = 1.0
-    apex_deg: Annotated[float, Field(gt=0.0, lt=180.0)] = 60.0
-    length: Positive = 2.0
-    base_center: Vec3 = (0.0, 0.0, 0.0)
-
-
-class Lens(_Object):
-    """A spherical lens: signed radii R1, R2, centre thickness and diameter."""
-
-    type: Literal["lens"]
-    r1: float
-    r2: float
-    thickness: Positive
-    diameter: Positive
-    center: Vec3 = (0.0, 0.0, 0.0)
-    axis: Direction = (0.0, 0.0, 1.0)
-
-    @field_validator("r1", "r2")
-    @classmethod
-    def _r(cls, v: float) -> float:
-        if v == 0.0 or math.isnan(v):
-            raise ValueError("a radius must be non-zero (use inf for a flat face)")
-        return v
-
-
-    @model_validator(mode="after")
-    def _fits(self) -> "Lens":
-        h = self.diameter / 2
-        for name, r in (("r1", self.r1), ("r2", self.r2)):
-            if math.isfinite(r) and abs(r) < h:
-                raise ValueError(f"|{name}| = {abs(r)} is smaller than the semi-diameter {h}")
-        if self.edge_thickness() <= 0.0:
-            raise ValueError(f"edge thickness {self.edge_thickness():.4g} m is not positive: "
-                             "thicken the lens or reduce its diameter")
-        return self
-
-    def sag(self, r: float) -> float:
-        h = self.diameter / 2
-        return 0.0 if not math.isfinite(r) else math.copysign(abs(r) - math.sqrt(r * r - h * h), r)
-
-    def edge_thickness(self) -> float:
-        return self.thickness - self.sag(self.r1) + self.sag(self.r2)
-
-
-class MeshObject(_Object):
-    type: Literal["mesh"]
-    file: str
-    smooth: bool = True
-
-
-SceneObject = Annotated[Union[Sphere, Plane, Box, Prism, Lens, MeshObject],
-                        Field(discriminator="type")]
-
-
-# --------------------------------------------------------------------------- lights
-
-class _Light(Model):
-    spectrum: SpectrumSpec = "D65"
-    name: str = ""
-
-
-class PointLight(_Light):
-    type: Literal["point"]
-    position: Vec3
-    intensity: NonNegative = 1.0
-
-
-class SpotLight(_Light):
-    type: Literal["spot"]
-    position: Vec3
-    direction: Direction
-    intensity: NonNegative = 1.0
-    cone_deg: Annotated[float, Field(gt=0.0, le=90.0)] = 30.0
-    falloff_deg: NonNegative = 5.0
-
-
-
-class DirectionalLight(_Light):
-    type: Literal["directional"]
-    direction: Direction
-    irradiance: NonNegative = 1.0
-
-
-
-class AreaLight(_Light):
-    """A one-sided rectangle (corner + edges u, v; emits along u×v) or a sphere."""
-
-    type: Literal["area"]
-    shape: Literal["rect", "sphere"] = "rect"
-    corner: Vec3 | None = None
-    u: Vec3 | None = None
-    v: Vec3 | None = None
-    center: Vec3 | None = None
-    radius: Positive | None = None
-    radiance: NonNegative = 1.0
-    samples: Annotated[int, Field(ge=1, le=1024)] = 4
-
-    @model_validator(mode="after")
-    def _geom(self) -> "AreaLight":
-        if self.shape == "rect" and None in (self.corner, self.u, self.v):
-            raise ValueError("a rect area light needs corner, u and v")
-        if self.shape == "sphere" and None in (self.center, self.radius):
-            raise ValueError("a sphere area light needs center and radius")
-        return self
-
-
-class BeamLight(_Light):
-    """Collimated light for forward tracing: a round beam, a slit sheet, or a laser line."""
-
-    type: Literal["beam"]
-    origin: Vec3
-    direction: Direction
-    shape: Literal["round", "slit"] = "round"
-    radius: Positive = 0.01
-    width: Positive = 0.01
-    height: Positive = 0.2
-    up: Vec3 = (0.0, 0.0, 1.0)
-    power: NonNegative = 1.0
-
-
-
-SceneLight = Annotated[Union[PointLight, SpotLight, DirectionalLight, AreaLight, BeamLight],
-                       Field(discriminator="type")]
+__all__ = ["Camera", "Background", "Render", "SceneInfo", "Scene", "Transform", "Sphere",
+           "Plane", "Box", "Prism", "Lens", "MeshObject", "SceneObject", "PointLight",
+           "SpotLight", "DirectionalLight", "AreaLight", "BeamLight", "SceneLight"]
 
 
 # --------------------------------------------------------------------------- camera
 
 class Camera(Model):
-    type: Literal["perspective", "orthographic", "thin_lens"] = "perspective"
-    eye: Vec3 = (0.0, 0.0, 5.0)
-    look_at: Vec3 = (0.0, 0.0, 0.0)
-    up: Vec3 = (0.0, 1.0, 0.0)
-    fov_deg: Annotated[float, Field(gt=0.0, lt=180.0)] = 40.0
-    height_m: Positive = 2.0
-    aperture_radius_m: NonNegative = 0.0
-    focus_distance_m: Positive | None = None
+    """The camera, looking from eye towards look_at."""
+
+    type: Literal["perspective", "orthographic", "thin_lens"] = described(
+        "perspective", "A pinhole (perspective), parallel rays (orthographic), or a thin lens "
+        "with depth of field.")
+    eye: Vec3 = described((0.0, 0.0, 5.0), "The centre of projection.", unit="m")
+    look_at: Vec3 = described((0.0, 0.0, 0.0), "A point at the image centre.", unit="m")
+    up: Vec3 = described((0.0, 1.0, 0.0), "Which way is up in the image (made perpendicular "
+                         "to the view; not along it).")
+    fov_deg: Annotated[float, Field(gt=0.0, lt=180.0)] = described(
+        40.0, "The vertical field of view (perspective, thin_lens); the horizontal one "
+        "follows from width/height.", unit="°")
+    height_m: Positive = described(
+        2.0, "The height of the view of an orthographic camera.", unit="m")
+    aperture_radius_m: NonNegative = described(
+        0.0, "A thin lens's aperture radius; 0 is a pinhole.", unit="m")
+    focus_distance_m: Positive | None = described(
+        None, "A thin lens's distance to the plane in focus, along the view; default "
+        "|look_at - eye|.", unit="m")
 
     @model_validator(mode="after")
     def _frame(self) -> "Camera":
@@ -246,10 +72,18 @@ class Camera(Model):
 # --------------------------------------------------------------------------- render
 
 class Background(Model):
-    type: Literal["black", "constant", "image"] = "black"
-    spectrum: SpectrumSpec = "E"
-    radiance: NonNegative = 1.0
-    file: str | None = None
+    """What a ray that leaves the scene sees."""
+
+    type: Literal["black", "constant", "image"] = described(
+        "black", "Black, a constant spectrum, or an equirectangular image (+y up, the "
+        "image's centre looking down -z).")
+    spectrum: SpectrumSpec = described(
+        "E", "The constant background's spectral shape (unit luminance): " + SPECTRUM_TEXT
+        + ".")
+    radiance: NonNegative = described(1.0, "Scale of the background radiance (for an "
+                                      "image: of its D65-lit colours).", unit="W/(m²·sr)")
+    file: str | None = described(None, "The image of an image background, relative to the "
+                                 "scene file's folder.")
 
     @model_validator(mode="after")
     def _img(self) -> "Background":
@@ -259,40 +93,78 @@ class Background(Model):
 
 
 class Render(Model):
-    width: Annotated[int, Field(ge=1, le=16384)] = 320
-    height: Annotated[int, Field(ge=1, le=16384)] = 240
-    spp: Annotated[int, Field(ge=1, le=1 << 20)] = 4
-    seed: Annotated[int, Field(ge=0)] = 0
-    max_depth: Annotated[int, Field(ge=0, le=64)] = 8
-    min_contribution: NonNegative = 1e-4
-    exposure_stops: float = 0.0
-    tonemap: Literal["none", "reinhard"] = "none"
-    integrator: Literal["whitted", "light", "both"] = "whitted"
-    filter: Literal["box", "gaussian"] = "gaussian"
-    # The restrictions of backward tracing, each one an option that can be lifted.
-    fresnel_split: bool = True
-    shadows_through_transparent: bool = False
-    attenuation: Literal["inverse_square", "eq5", "none"] = "inverse_square"
-    eq5_k: NonNegative = 1.0
-    ambient: NonNegative = 0.0
-    ambient_spectrum: SpectrumSpec = "E"
-    dispersion: bool = True
-    background: Background = Background()
-    photons: Annotated[int, Field(ge=0)] = 0
+    """Render settings; ``spectral.render`` and the ``spectral render`` flags override the
+    size, samples, photons, seed and integrator. The booleans and ``attenuation`` are the
+    source text's restrictions of backward tracing, each an option that can be lifted."""
+
+    width: Annotated[int, Field(ge=1, le=16384)] = described(320, "Image width.", unit="px")
+    height: Annotated[int, Field(ge=1, le=16384)] = described(240, "Image height.", unit="px")
+    spp: Annotated[int, Field(ge=1, le=1 << 20)] = described(
+        4, "Camera samples per pixel (supersampling antialiasing, wavelength samples).")
+    seed: Annotated[int, Field(ge=0)] = described(
+        0, "Random seed: the same seed gives the same image, whatever the threads or tiles.")
+    max_depth: Annotated[int, Field(ge=0, le=64)] = described(
+        8, "Most surface events along a path (restriction 7: stop at a depth).")
+    min_contribution: NonNegative = described(
+        1e-4, "A branch whose weight falls below this ends (restriction 7: stop at a "
+        "contribution threshold).")
+    exposure_stops: float = described(0.0, "Display exposure: the image is scaled by "
+                                      "2^exposure_stops before encoding.", unit="stops")
+    tonemap: Literal["none", "reinhard"] = described(
+        "none", "Display tone mapping: none, or Reinhard's XYZ·1/(1 + Y).")
+    integrator: Literal["whitted", "light", "both"] = described(
+        "whitted", "Backward tracing from the eye (whitted), forward tracing from the lights "
+        "(light), or their sum with each path counted once (both).")
+    filter: Literal["box", "gaussian"] = described(
+        "gaussian", "Pixel filter: box (uniform over the pixel) or gaussian (σ = 0.5 px, cut "
+        "at 1.5 px).")
+    fresnel_split: bool = described(
+        True, "Split transmission at glass into Fresnel-reflected and refracted branches; "
+        "false refracts all of Kt.", eq="(11)")
+    shadows_through_transparent: bool = described(
+        False, "Shadow rays pass transparent surfaces, attenuated by Kt at each, without "
+        "bending (restriction 5); false: any surface casts a full shadow.")
+    attenuation: Literal["inverse_square", "eq5", "none"] = described(
+        "inverse_square", "How the light I falls off: 1/d² (inverse_square, physical), "
+        "eq. (5)'s 1/(R + k) with R the path length from the eye to the point (eq5), or not "
+        "at all (none).", eq="(5)")
+    eq5_k: NonNegative = described(1.0, "The constant k of eq. (5)'s 1/(R + k).", unit="m",
+                                   eq="(5)")
+    ambient: NonNegative = described(
+        0.0, "Ia of eq. (4): the ambient radiance each surface adds as Ka·Ia·C, a stand-in "
+        "for light from other surfaces; 0 is off.", unit="W/(m²·sr)", eq="(4)")
+    ambient_spectrum: SpectrumSpec = described(
+        "E", "The ambient light's spectral shape (unit luminance): " + SPECTRUM_TEXT + ".",
+        eq="(4)")
+    dispersion: bool = described(
+        True, "Indices of refraction vary with wavelength; false: every wavelength sees n "
+        "at the d line (587.56 nm), so white light does not split.", eq="(10)")
+    background: Background = described(Background(), "What escaping rays see.")
+    photons: Annotated[int, Field(ge=0)] = described(
+        0, "Photons traced by light tracing (integrator light or both); 0: 8 per pixel.")
 
 
 class SceneInfo(Model):
-    name: str = ""
-    description: str = ""
+    """What the scene is."""
+
+    name: str = described("", "A short name (output files default to it).")
+    description: str = described("", "One line about the scene (spectral scenes lists it).")
 
 
 class Scene(Model):
-    scene: SceneInfo = SceneInfo()
-    camera: Camera = Camera()
-    render: Render = Render()
-    materials: dict[str, Material] = {}
-    lights: list[SceneLight] = []
-    objects: list[SceneObject] = []
+    """A scene: camera, render settings, named materials, lights and objects."""
+
+    scene: SceneInfo = described(SceneInfo(), "Name and description.")
+    camera: Camera = described(Camera(), "The camera.")
+    render: Render = described(Render(), "Render settings.")
+    materials: dict[str, Material] = described(
+        {}, "Named materials ([materials.NAME] tables) that objects refer to by name.")
+    lights: list[SceneLight] = described(
+        [], "The lights ([[lights]] tables), each with a type: point, spot, directional, "
+        "area or beam.")
+    objects: list[SceneObject] = described(
+        [], "The objects ([[objects]] tables), each with a type: sphere, plane, box, prism, "
+        "lens or mesh.")
 
     def unknown_material(self) -> tuple[int, str] | None:
         """(object index, name) of the first object naming an undefined material."""

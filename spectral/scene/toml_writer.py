@@ -19,23 +19,24 @@ def _key(k: str) -> str:
     return k if _BARE_KEY.match(k) else json.dumps(k, ensure_ascii=False)
 
 
-def _value(v) -> str:
+def value(v) -> str:
+    """One TOML value: floats by repr (exact), strings escaped, lists, inline tables."""
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, int):
         return str(v)
     if isinstance(v, float):
-        if math.isnan(v):
+        if math.isnan(v):  # the model refuses nan; a raw dict may still hold one
             return "nan"
-        if math.isinf(v):
+        if math.isinf(v):  # a flat lens face
             return "inf" if v > 0 else "-inf"
         return repr(v)
     if isinstance(v, str):
         return json.dumps(v, ensure_ascii=False)  # TOML basic strings escape as JSON does
     if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_value(x) for x in v) + "]"
+        return "[" + ", ".join(value(x) for x in v) + "]"
     if isinstance(v, dict):
-        return "{" + ", ".join(f"{_key(k)} = {_value(x)}" for k, x in v.items()) + "}"
+        return "{" + ", ".join(f"{_key(k)} = {value(x)}" for k, x in v.items()) + "}"
     raise TypeError(f"cannot write {type(v).__name__} {v!r} as TOML")
 
 
@@ -49,7 +50,7 @@ def _table(lines: list[str], path: str, table: dict) -> None:
     if plain or not path:
         if path:
             lines.append(f"[{path}]")
-        lines += [f"{_key(k)} = {_value(v)}" for k, v in plain.items()]
+        lines += [f"{_key(k)} = {value(v)}" for k, v in plain.items()]
         lines.append("")
     for k, v in table.items():
         sub = f"{path}.{_key(k)}" if path else _key(k)
@@ -58,7 +59,7 @@ def _table(lines: list[str], path: str, table: dict) -> None:
         elif _is_table_list(v):
             for item in v:
                 lines.append(f"[[{sub}]]")
-                lines += [f"{_key(a)} = {_value(b)}" for a, b in item.items()]
+                lines += [f"{_key(a)} = {value(b)}" for a, b in item.items()]
                 lines.append("")
 
 
