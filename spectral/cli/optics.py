@@ -8,6 +8,7 @@ No physics here: the commands parse their arguments and call
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from spectral.cli.registry import command
 from spectral.errors import UserError
@@ -15,19 +16,23 @@ from spectral.optics_bench.check import FAMILIES
 from spectral.optics_bench.check import main as check_main
 from spectral.optics_bench.diagram import draw_diagram
 from spectral.optics_bench.trace import trace_path
+from spectral.render import limits
+from spectral.render.output import check_destination
 
 D_LINE_NM = 587.5618
+FLAGS = {"origin": "--origin", "direction": "--direction", "wavelength_nm": "--wavelength",
+         "max_events": "--max-events", "branch": "--branch", "precision": "--precision"}
 
 
 def parse_vec3(text: str, name: str) -> tuple[float, float, float]:
-    """``"X,Y,Z"`` → three floats, or a :class:`UserError` naming the option."""
+    """``"X,Y,Z"`` → three finite floats, checked as :func:`trace_path` checks them (the
+    parameter ``name``, shown under its flag)."""
+    parts = str(text).split(",")
     try:
-        v = tuple(float(c) for c in str(text).split(","))
+        value = tuple(float(c) for c in parts)
     except ValueError:
-        v = ()
-    if len(v) != 3 or not all(abs(c) < float("inf") for c in v):
-        raise UserError(f"{name} takes three numbers X,Y,Z, got {text!r}")
-    return v  # type: ignore[return-value]
+        value = text
+    return limits.vector3(name, value)
 
 
 def parse_branch(text: str):
@@ -58,10 +63,10 @@ def _add_trace(p: argparse.ArgumentParser) -> None:
 
 
 @command("trace", "print the events of one ray (reflect, refract, tir, absorb, escape)",
-         _add_trace)
+         _add_trace, flags=FLAGS)
 def _run_trace(args) -> int:
-    path = trace_path(args.scene, parse_vec3(args.origin, "--origin"),
-                      parse_vec3(args.direction, "--direction"), args.wavelength,
+    path = trace_path(args.scene, parse_vec3(args.origin, "origin"),
+                      parse_vec3(args.direction, "direction"), args.wavelength,
                       max_events=args.max_events, branch=parse_branch(args.branch),
                       precision=args.precision)
     if args.json:
@@ -93,8 +98,9 @@ def _add_diagram(p: argparse.ArgumentParser) -> None:
 
 
 @command("diagram", "draw a plane section of the optics with rays at several wavelengths "
-         "(matplotlib PNG)", _add_diagram)
+         "(matplotlib PNG)", _add_diagram, flags=FLAGS)
 def _run_diagram(args) -> int:
+    check_destination(args.output, (".png",))
     try:
         lams = [float(w) for w in args.wavelengths.split(",") if w.strip()]
     except ValueError:
@@ -103,9 +109,9 @@ def _run_diagram(args) -> int:
     out = draw_diagram(args.scene, args.output, plane=args.plane, wavelengths_nm=lams,
                        fan=args.fan,
                        origin=None if args.origin is None else parse_vec3(args.origin,
-                                                                          "--origin"),
+                                                                          "origin"),
                        direction=None if args.direction is None else parse_vec3(
-                           args.direction, "--direction"),
+                           args.direction, "direction"),
                        branch=parse_branch(args.branch), max_events=args.max_events,
                        precision=args.precision, title=args.title,
                        extent=None if args.extent is None else _extent(args.extent))
@@ -129,12 +135,13 @@ def _add_check(p: argparse.ArgumentParser) -> None:
                    help="which arithmetic to check (default both)")
     p.add_argument("--only", default=None,
                    help=f"comma list of families: {', '.join(FAMILIES)} (default all)")
-    p.add_argument("-o", "--output", default="results/physics.md",
-                   help="the Markdown report to write (default results/physics.md); '-' for none")
+    p.add_argument("-o", "--output", default=str(Path("out") / "physics.md"),
+                   help="the Markdown report to write (default out/physics.md; the gallery's "
+                        "is results/physics.md); '-' for none")
 
 
 @command("check", "run the physics checks through trace_path against closed forms; exit 1 if "
-         "any fails", _add_check)
+         "any fails (or the report cannot be written)", _add_check)
 def _run_check(args) -> int:
     fams = None
     if args.only:
@@ -143,4 +150,6 @@ def _run_check(args) -> int:
         if bad:
             raise UserError(f"--only: unknown family {bad[0]!r} (known: {', '.join(FAMILIES)})")
     precs = ("float32", "float64") if args.precision == "both" else (args.precision,)
+    if args.output != "-":
+        check_destination(args.output)
     return check_main(precs, fams, None if args.output == "-" else args.output)

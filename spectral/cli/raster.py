@@ -1,17 +1,20 @@
 """``spectral raster MESH_OR_SCENE``: flat, Gouraud or Phong shading of a mesh or a scene.
 
-A thin layer over :func:`spectral.raster.raster`; the PNG is written to a temporary file and
-renamed, so a failed run leaves nothing half-written.
+A thin layer over :func:`spectral.raster.raster`: the values are checked there; the output
+is checked before the work and written to a temporary file and renamed, so a failed run
+leaves nothing half-written.
 """
 
 from __future__ import annotations
 
 import argparse
 import re
+from pathlib import Path
 
 from spectral.cli.registry import command
-from spectral.errors import UserError
 from spectral.raster import raster, save_png
+from spectral.raster.setup import check_threads
+from spectral.render.output import check_destination
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -20,8 +23,6 @@ def _size(text: str) -> tuple[int, int]:
         raise argparse.ArgumentTypeError(f"expected WxH or N, got {text!r}")
     w = int(m.group(1))
     h = int(m.group(2)) if m.group(2) else w
-    if not (1 <= w <= 16384 and 1 <= h <= 16384):
-        raise argparse.ArgumentTypeError(f"size {w}x{h} outside 1..16384")
     return w, h
 
 
@@ -34,7 +35,8 @@ def _add(p: argparse.ArgumentParser) -> None:
                         "interpolated (eq. 7-9); phong: normals interpolated (default)")
     p.add_argument("--size", type=_size, default=None, metavar="WxH",
                    help="image size (default 512x512 for a mesh, the scene's for a scene)")
-    p.add_argument("-o", "--output", default="raster.png", help="PNG file (default raster.png)")
+    p.add_argument("-o", "--output", default=str(Path("out") / "raster.png"),
+                   help="PNG file (default out/raster.png)")
     p.add_argument("--perspective-correct", action="store_true",
                    help="interpolate with perspective correction instead of in screen space")
     p.add_argument("--cull", action="store_true", help="cull back faces")
@@ -48,20 +50,20 @@ def _add(p: argparse.ArgumentParser) -> None:
                    help="divide the lights' part by R + k, eq. (5)")
 
 
-@command("raster", "rasterize a mesh or scene with flat, Gouraud or Phong shading", _add)
+FLAGS = {"size": "--size", "ssaa": "--ssaa", "threads": "--threads", "shading": "--shading",
+         "weighting": "--weighting"}
+
+
+@command("raster", "rasterize a mesh or scene with flat, Gouraud or Phong shading", _add,
+         flags=FLAGS)
 def _run(args) -> int:
-    if args.ssaa < 1 or args.ssaa > 16:
-        raise UserError(f"--ssaa must be 1..16 (got {args.ssaa})")
-    if args.threads is not None and args.threads < 1:
-        raise UserError(f"--threads must be >= 1 (got {args.threads})")
+    check_destination(args.output, (".png",))
+    check_threads(args.threads)   # raster() takes any value (its Rasterizer clamps to 1)
     res = raster(args.source, shading=args.shading, size=args.size,
                  perspective_correct=args.perspective_correct, cull_backfaces=args.cull,
                  ssaa=args.ssaa, threads=args.threads, weighting=args.weighting,
                  distance_term=True if args.distance_term else None)
-    try:
-        out = save_png(res.image, args.output)
-    except OSError as exc:
-        raise UserError(f"cannot write {args.output}: {exc.strerror or exc}") from None
+    out = save_png(res.image, args.output)
     h, w = res.image.shape[:2]
     print(f"wrote {out} ({w}x{h}, {args.shading}, {res.timings['total'] * 1e3:.1f} ms)")
     return 0

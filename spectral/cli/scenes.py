@@ -1,10 +1,16 @@
-"""``spectral scenes``, ``validate`` and ``schema``: the scene format's commands."""
+"""``spectral scenes``, ``validate`` and ``schema``: the scene format's commands.
+
+``validate`` loads the scene's meshes and images as a render does
+(:func:`spectral.device.assets.check_assets`), so it refuses what ``render`` would refuse,
+with the same line.
+"""
 
 from __future__ import annotations
 
 import json
 
 from spectral.cli.registry import command
+from spectral.device.assets import check_assets
 from spectral.scene import builtin, json_schema, load_scene, summary
 
 
@@ -20,7 +26,9 @@ def _run_scenes(args) -> int:
 @command("validate", "load and validate a scene file or built-in scene, print a summary",
          lambda p: p.add_argument("scene", help="a TOML file or a built-in scene name"))
 def _run_validate(args) -> int:
-    print(summary(load_scene(args.scene)))
+    loaded = load_scene(args.scene)
+    check_assets(loaded)
+    print(summary(loaded))
     return 0
 
 

@@ -20,6 +20,7 @@ import numpy as np
 
 from kernels import codes as C
 from kernels import structs as K
+from spectral.device.assets import read_image
 from spectral.device.meshes import pack_meshes
 from spectral.device.runtime import wp
 from spectral.device.tables import (SpectrumTableBuilder, image_tables, light_power,
@@ -29,7 +30,6 @@ from spectral.geometry.camera import camera_frame
 from spectral.geometry.shapes import frame_from_normal, shape_type
 from spectral.physics import illuminants as IL
 from spectral.physics import rgb_spectra as RGB
-from spectral.physics.colour import decode_srgb
 from spectral.physics.conductors import conductor_nk
 from spectral.physics.dispersion import FRAUNHOFER_NM
 from spectral.physics.spectrum import CMF_Y_INTEGRAL, cmf_table
@@ -78,18 +78,7 @@ class _Packer:
         return self.spectra.add(resolve_spectrum(spec, role).values, spectrum_key(spec, role))
 
     def image(self, path_str: str, field_name: str) -> int:
-        import imageio.v3 as iio
-
-        path = self.loaded.resolve(path_str)
-        try:
-            img = np.asarray(iio.imread(path), dtype=np.float64)
-        except Exception as exc:  # imageio raises many types for unreadable files
-            raise SceneError(f"cannot read image {path}: {exc}", source=self.loaded.source,
-                             field=field_name) from None
-        if img.ndim == 2:
-            img = np.repeat(img[..., None], 3, axis=2)
-        img = img[..., :3] / (255.0 if img.max() > 1.0 else 1.0)
-        self.images.append(decode_srgb(np.clip(img, 0, 1)))
+        self.images.append(read_image(self.loaded, path_str, field_name))
         return len(self.images) - 1
 
     # -- materials

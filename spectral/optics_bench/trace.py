@@ -30,8 +30,9 @@ from typing import Iterator
 import numpy as np
 
 from kernels.codes import EVENT_NAMES as EVENT_KINDS
-from spectral.errors import UserError
+from spectral.errors import ParameterError, UserError
 from spectral.optics_bench import float64
+from spectral.render import limits
 from spectral.scene import LoadedScene, MeshObject, load_scene
 
 __all__ = ["trace_path", "trace_paths", "PathTracer", "RayPath", "PathEvent", "EVENT_KINDS",
@@ -43,6 +44,8 @@ BRANCHES = ("refract", "reflect", "tree")
 #: Ray offset off a surface, in units of (1 + max |coordinate|), per precision; float32 is
 #: the renderer's own ``pack_scene`` value.
 RAY_EPS = {"float32": 1.0e-5, "float64": 1.0e-10}
+EVENT_BYTES = 160    # a PathEvent in float64, rounded up: for the memory check
+WAVELENGTH_NM = (360.0, 830.0)
 
 def _modules(precision: str):
     if precision == "float32":
@@ -171,21 +174,25 @@ def _branch_codes(branch) -> tuple[str, list[int], int, bool]:
     choice is the kernel's BRANCH_* code, 0 reflect and 1 refract."""
     if isinstance(branch, str):
         if branch not in BRANCHES:
-            raise UserError(f"branch must be one of {', '.join(BRANCHES)} or a list of "
-                            f"'refract'/'reflect' per split, got {branch!r}")
+            raise ParameterError("branch", branch, f"one of {', '.join(BRANCHES)} or a list "
+                                 "of 'refract'/'reflect' per split")
         return branch, [], int(branch != "reflect"), branch == "tree"
-    seq = list(branch)
+    try:
+        seq = list(branch)
+    except TypeError:
+        seq = []
     bad = [b for b in seq if b not in ("refract", "reflect")]
     if bad or not seq:
-        raise UserError(f"a branch sequence holds 'refract' or 'reflect' per split, got {seq!r}")
+        raise ParameterError("branch", branch, f"one of {', '.join(BRANCHES)} or a list "
+                             "of 'refract'/'reflect' per split")
     return ",".join(seq), [int(b == "refract") for b in seq], 1, False
 
 
 def _rays(origins, directions, wavelengths_nm):
     """Origins (n, 3), directions (n, 3) and wavelengths (n,), broadcast against each other."""
-    o = np.atleast_2d(np.asarray(origins, np.float64))
-    d = np.atleast_2d(np.asarray(directions, np.float64))
-    lam = np.atleast_1d(np.asarray(wavelengths_nm, np.float64))
+    o = _floats("origin", origins, 2)
+    d = _floats("direction", directions, 2)
+    lam = _floats("wavelength_nm", wavelengths_nm, 1)
     if o.shape[-1] != 3 or d.shape[-1] != 3 or o.ndim != 2 or d.ndim != 2 or lam.ndim != 1:
         raise UserError("origins and directions are (n, 3) or one 3-vector; wavelengths a "
                         "number or a list")
@@ -196,6 +203,35 @@ def _rays(origins, directions, wavelengths_nm):
     except ValueError:
         raise UserError(f"{len(o)} origins, {len(d)} directions and {len(lam)} wavelengths do "
                         "not broadcast (give one, or the same number of each)") from None
+
+
+def _floats(name: str, value, ndim: int) -> np.ndarray:
+    """``value`` as a float64 array of at least ``ndim`` dimensions, or a ParameterError."""
+    try:
+        a = np.asarray(value, np.float64)
+    except (TypeError, ValueError):
+        what = "a number or a list of numbers" if ndim == 1 else "three numbers x, y, z"
+        raise ParameterError(name, value, what) from None
+    return np.atleast_2d(a) if ndim == 2 else np.atleast_1d(a)
+
+
+def _check_rays(o, d, lam, max_events) -> int:
+    """The rays' values and ``max_events``, checked as the command line checks them."""
+    for name, a in (("origin", o), ("direction", d), ("wavelength_nm", lam)):
+        bad = ~np.isfinite(a)
+        if bad.any():
+            raise ParameterError(name, float(a[bad][0]), "finite numbers")
+    if np.any(np.linalg.norm(d, axis=1) == 0.0):
+        raise ParameterError("direction", (0.0, 0.0, 0.0), "a non-zero vector")
+    lo, hi = WAVELENGTH_NM
+    out = (lam < lo) | (lam > hi)
+    if np.any(out):
+        raise ParameterError("wavelength_nm", float(lam[out][0]),
+                             f"in {lo:g}-{hi:g} nm (the spectral grid)")
+    n = limits.integer("max_events", max_events)
+    limits.check_memory(len(lam) * n * EVENT_BYTES, "max_events", n,
+                        f"{len(lam)} ray(s) of {n} events")
+    return n
 
 
 class PathTracer:
@@ -215,7 +251,7 @@ class PathTracer:
     def __init__(self, scene, precision: str = "float32", device: str = "cpu",
                  ray_eps: float | None = None):
         if precision not in PRECISIONS:
-            raise UserError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
+            raise ParameterError("precision", precision, f"one of {', '.join(PRECISIONS)}")
         self.loaded = _as_scene(scene)
         self.precision = precision
         self.device = device
@@ -271,15 +307,7 @@ class PathTracer:
         wp = self._wp
         o, d, lam = _rays(origins, directions, wavelengths_nm)
         n_rays = len(lam)
-        if not (np.all(np.isfinite(o)) and np.all(np.isfinite(d)) and np.all(np.isfinite(lam))):
-            raise UserError("origin, direction and wavelength must be finite numbers")
-        if np.any(np.linalg.norm(d, axis=1) == 0.0):
-            raise UserError("direction must not be the zero vector")
-        if np.any((lam < 360.0) | (lam > 830.0)):
-            raise UserError(f"wavelength must lie in 360-830 nm (the spectral grid), got "
-                            f"{float(lam[(lam < 360.0) | (lam > 830.0)][0]):g}")
-        if int(max_events) < 1:
-            raise UserError(f"max_events must be at least 1, got {max_events}")
+        max_events = _check_rays(o, d, lam, max_events)
         _, choices, default, tree = _branch_codes(branch)
         media = [self.start_media(p) for p in o]
         dev = self.device
@@ -331,6 +359,8 @@ def trace_paths(scene, origins, directions, wavelengths_nm, max_events: int = 32
 
     See :func:`trace_path` for the arguments.
     """
+    _check_rays(*_rays(origins, directions, wavelengths_nm), max_events)  # before packing
+    _branch_codes(branch)
     return PathTracer(scene, precision, device).trace(origins, directions, wavelengths_nm,
                                                       max_events, branch)
 

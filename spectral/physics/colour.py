@@ -20,7 +20,15 @@ exact.
 Public objects
 --------------
 :func:`luminance_weights`, :func:`xyz_to_linear_srgb`, :func:`linear_srgb_to_xyz`,
-:func:`encode_srgb`, :func:`decode_srgb`, :func:`apply_exposure`.
+:func:`encode_srgb`, :func:`decode_srgb`, :func:`apply_exposure`, :func:`srgb_chromaticities`,
+:func:`linear_srgb_to_oklab`, :func:`oklab_to_linear_srgb`, :func:`oklab_lms_matrices`.
+
+Oklab
+-----
+Ottosson's Oklab (2020), with colour-science's matrices, except that the rows of the XYZ →
+LMS matrix are scaled so that this module's D65 white (the one that is RGB (1, 1, 1)) has
+LMS (1, 1, 1), and the LMS' → Lab rows sum exactly to 1, 0, 0: greys then have a = b = 0
+exactly. Both changes are below 2e-4 of an entry.
 
 References
 ----------
@@ -28,6 +36,7 @@ References
   Part 2-1: Default RGB colour space – sRGB.
 - Moroney, N. et al. (2002). The CIECAM02 color appearance model. IS&T/SID CIC 10
   (CAT02).
+- Ottosson, B. (2020). A perceptual color space for image processing (Oklab).
 """
 
 from __future__ import annotations
@@ -155,7 +164,54 @@ def apply_exposure(xyz, stops: float = 0.0) -> np.ndarray:
     return np.asarray(xyz, dtype=np.float64) * (2.0 ** float(stops))
 
 
+def srgb_chromaticities() -> tuple[float, ...]:
+    """(xr, yr, xg, yg, xb, yb, xw, yw): the sRGB primaries and this module's D65 white,
+    as an OpenEXR ``chromaticities`` attribute wants them."""
+    prim = np.asarray(_colour.RGB_COLOURSPACES["sRGB"].primaries, np.float64).reshape(-1)
+    white = _colour.XYZ_to_xy(_white_xyz("D65"))
+    return tuple(float(v) for v in (*prim, *white))
+
+
+# Oklab -------------------------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=None)
+def oklab_lms_matrices() -> tuple[np.ndarray, np.ndarray]:
+    """(linear sRGB → LMS, LMS' → Lab): Oklab's two matrices, the first through XYZ with
+    its rows scaled so RGB (1, 1, 1) is LMS (1, 1, 1) (see the module docstring)."""
+    ok = _colour.models.oklab
+    m1 = np.asarray(ok.MATRIX_1_XYZ_TO_LMS, np.float64) @ _rgb_to_xyz_matrix()
+    m1 = m1 / m1.sum(axis=1, keepdims=True)
+    m2 = np.array(ok.MATRIX_2_LMS_TO_LAB, np.float64)
+    # the published rows sum to 1, 0, 0 to 8 digits: make it exact, so greys have a = b = 0
+    m2[0] /= m2[0].sum()
+    m2[1:] -= m2[1:].sum(axis=1, keepdims=True) / 3
+    for m in (m1, m2):
+        m.setflags(write=False)
+    return m1, m2
+
+
+def linear_srgb_to_oklab(rgb) -> np.ndarray:
+    """Linear sRGB → Oklab (L, a, b), vectorised over (..., 3); unclipped input is fine.
+
+    Examples
+    --------
+    >>> [round(float(c), 12) + 0.0 for c in linear_srgb_to_oklab([0.5, 0.5, 0.5])]
+    [0.793700525984, 0.0, 0.0]
+    """
+    m1, m2 = oklab_lms_matrices()
+    return np.cbrt(np.asarray(rgb, np.float64) @ m1.T) @ m2.T
+
+
+def oklab_to_linear_srgb(lab) -> np.ndarray:
+    """Oklab → linear sRGB, the inverse of :func:`linear_srgb_to_oklab`."""
+    m1, m2 = oklab_lms_matrices()
+    lms = (np.asarray(lab, np.float64) @ np.linalg.inv(m2).T) ** 3
+    return lms @ np.linalg.inv(m1).T
+
+
 __all__ = [
     "luminance_weights", "xyz_to_linear_srgb", "linear_srgb_to_xyz", "encode_srgb",
-    "decode_srgb", "apply_exposure",
+    "decode_srgb", "apply_exposure", "srgb_chromaticities", "oklab_lms_matrices",
+    "linear_srgb_to_oklab", "oklab_to_linear_srgb",
 ]

@@ -30,8 +30,9 @@ from pathlib import Path
 import numpy as np
 
 from kernels.codes import ATTENUATIONS, CAMERA_ORTHOGRAPHIC, SHADINGS
-from spectral.errors import UserError
+from spectral.errors import ParameterError, UserError
 from spectral.geometry import meshes as M
+from spectral.render import limits
 from spectral.geometry.tessellate import tessellate
 from spectral.scene import Camera, LoadedScene, MeshObject, PointLight, Sphere, load_scene
 
@@ -147,22 +148,34 @@ def default_lights(bounds: np.ndarray) -> list[RasterLight]:
 
 
 MAX_SIDE = 32768                 # samples a side
+MAX_SSAA = 16
+# bytes a sample: intensity and normal (float32 x 3 each), z and face id (4 each), the
+# image and its encoded copy; with the kernels' bins, about this much
+BYTES_PER_SAMPLE = 48
+
+
+def check_threads(threads) -> int | None:
+    """``threads``: None (one per core) or an integer >= 1, else a ParameterError."""
+    return None if threads is None else limits.integer("threads", threads)
 
 
 def check_frame(shading: str, attenuation: str, ssaa, size) -> tuple[int, int, int]:
-    """(width, height, ssaa) of a frame, or a UserError for a parameter out of range."""
+    """(width, height, ssaa) of a frame, or a ParameterError naming the parameter out of
+    range (the same rules and messages as the command line); a frame whose buffers the
+    machine's memory cannot hold is refused before anything is allocated."""
     if shading not in SHADINGS:
-        raise UserError(f"unknown shading {shading!r} (known: {', '.join(SHADINGS)})")
+        raise ParameterError("shading", shading, f"one of {', '.join(SHADINGS)}")
     if attenuation not in ATTENUATIONS:
-        raise UserError(f"unknown attenuation {attenuation!r} "
-                        f"(known: {', '.join(ATTENUATIONS)})")
-    ssaa = int(ssaa)
-    if ssaa < 1 or ssaa > 16:
-        raise UserError(f"ssaa must be 1..16 (got {ssaa})")
-    width, height = int(size[0]), int(size[1])
-    if width < 1 or height < 1 or width * ssaa > MAX_SIDE or height * ssaa > MAX_SIDE:
-        raise UserError(f"image size {width}x{height} (x{ssaa} samples) is out of range "
-                        f"(at most {MAX_SIDE} samples a side)")
+        raise ParameterError("attenuation", attenuation, f"one of {', '.join(ATTENUATIONS)}")
+    ssaa = limits.integer("ssaa", ssaa, 1, MAX_SSAA)
+    try:
+        w, h = size
+    except (TypeError, ValueError):
+        raise ParameterError("size", size, "a (width, height) pair") from None
+    width = limits.integer("size", w, 1, MAX_SIDE // ssaa)
+    height = limits.integer("size", h, 1, MAX_SIDE // ssaa)
+    limits.check_memory(width * height * ssaa * ssaa * BYTES_PER_SAMPLE, "size",
+                        (width, height), f"a {width}x{height} frame at ssaa {ssaa}")
     return width, height, ssaa
 
 

@@ -23,7 +23,7 @@ from spectral.errors import UserError
 from spectral.render.api import render
 from spectral.render.driver import StopSignal
 from spectral.render.executors import connect, require_distributed
-from spectral.render.output import atomic_write, write_text
+from spectral.render.output import atomic_write, check_destinations, write_text
 from spectral.render.sweep import Sweep, parse_sweep
 from spectral.scene import LoadedScene, load_scene
 
@@ -99,7 +99,8 @@ def render_animation(scene: LoadedScene | str | dict, frames: int, sweep: Sweep 
                      progress: bool = False, overrides: dict | None = None,
                      distributed: bool = False, client=None, scheduler: str | None = None,
                      workers: int | None = None, fps: float = 12.0,
-                     on_frame=None, integrator: str | None = None) -> AnimationResult:
+                     on_frame=None, integrator: str | None = None,
+                     exposure: float | str | None = None) -> AnimationResult:
     """Render ``frames`` frames of ``scene`` with ``sweep`` applied, and write them.
 
     ``output`` is ``NAME.png``: frames go to ``NAME_0000.png`` … (with ``.npy``/``.json``),
@@ -108,14 +109,20 @@ def render_animation(scene: LoadedScene | str | dict, frames: int, sweep: Sweep 
     render the frames as tasks on Dask, else one after another here on ``threads`` threads.
     ``on_frame(index, path)`` is called as each frame is written. SIGINT or SIGTERM stops
     the animation after the frame in progress, which keeps its samples; the GIF then holds
-    the frames done.
+    the frames done. ``exposure`` (stops or ``"auto"``, per frame) is as in
+    :func:`~spectral.render.render`. The destinations are checked before any frame is
+    rendered (:func:`~spectral.render.output.check_destinations`).
     """
     sw = parse_sweep(sweep) if isinstance(sweep, str) else sweep
     loaded = scene if isinstance(scene, LoadedScene) else load_scene(scene, overrides)
     values = sw.values(frames)
     scenes_ = [sw.apply(loaded, v) for v in values]  # every frame validated before any work
     paths = frame_paths(output, frames)
-    kw = {"spp": spp, "size": size, "seed": seed, "device": device, "integrator": integrator}
+    out = Path(output)
+    check_destinations([paths[0], paths[0].with_suffix(".npy"), paths[0].with_suffix(".json"),
+                        out.with_suffix(".gif"), out.with_suffix(".json")])
+    kw = {"spp": spp, "size": size, "seed": seed, "device": device, "integrator": integrator,
+          "exposure": exposure}
     t0 = time.perf_counter()
     images: dict[int, np.ndarray] = {}
     meta: dict[int, dict] = {}

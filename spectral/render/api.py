@@ -8,29 +8,23 @@ a :class:`~spectral.render.plan.RenderPlan` and run it through the one loop of
 
 from __future__ import annotations
 
-import math
 import time
 from pathlib import Path
 
 from spectral.errors import CheckpointError, ParameterError, UserError
+from spectral.render import limits
 from spectral.render.checkpoint import Checkpointer, read_checkpoint, scene_hash
 from spectral.render.driver import Bars, Budget, StopSignal, drive
 from spectral.render.executors import DaskExecutor, ThreadExecutor, make_job
 from spectral.render.film import Progress
 from spectral.render.plan import (INTEGRATORS, PHOTON_BATCH, TILE, auto_tile,
-                                  default_photons, make_plan)
+                                  default_photons, make_plan, passes)
 from spectral.render.result import RenderResult
 from spectral.scene import LoadedScene, load_scene
 
 MAX_SIDE = 16384
-
-
-def _positive_int(name: str, value, low: int = 1, high: int | None = None) -> int:
-    ok = isinstance(value, int) and not isinstance(value, bool) and value >= low
-    if not ok or (high is not None and value > high):
-        rng = f"an integer >= {low}" + (f" and <= {high}" if high is not None else "")
-        raise ParameterError(name, value, rng)
-    return int(value)
+MAX_UNITS = 10_000_000   # units of work a plan may hold (each costs a few hundred bytes)
+_positive_int = limits.integer
 
 
 def _size(size) -> tuple[int, int]:
@@ -48,13 +42,50 @@ def _settings(loaded: LoadedScene, integrator, spp, photons, size, seed) -> dict
     if integ not in INTEGRATORS:
         raise ParameterError("integrator", integ, f"one of {', '.join(INTEGRATORS)}")
     width, height = _size(size) if size is not None else (r.width, r.height)
-    spp_ = r.spp if spp is None else _positive_int("spp", spp)
+    spp_ = r.spp if spp is None else _positive_int("spp", spp, 1, limits.INT32_LIMIT - 1)
     seed_ = r.seed if seed is None else _positive_int("seed", seed, 0, 2 ** 63)
     if photons is not None:
-        photons = _positive_int("photons", photons)
+        photons = _positive_int("photons", photons, 1, limits.INT32_LIMIT - 1)
     photons_ = photons or r.photons or default_photons(width, height)
+    if integ != "whitted" and photons_ >= limits.INT32_LIMIT:
+        # the scene's or the default (8 per pixel): the kernels count photons in 32 bits
+        raise ParameterError("photons", photons_, f"< 2**31 = {limits.INT32_LIMIT} (the "
+                             "default is 8 per pixel: give photons for so large an image)")
     return {"integrator": integ, "width": width, "height": height, "spp": spp_,
-            "photons": photons_, "seed": seed_}
+            "photons": photons_, "seed": seed_, "size_given": size is not None}
+
+
+def _check_size(s: dict, tile, spp_per_pass, photon_batch, executor, source: str) -> None:
+    """Refuse, before allocating, a plan of absurdly many units or films the machine cannot
+    hold: per track 32 bytes a pixel (float64 XYZ sums, int64 counts), the result's 32, and
+    for a photon track a float32 film per worker buffer and per unit in flight."""
+    w, h = s["width"], s["height"]
+    whitted, light = s["integrator"] != "light", s["integrator"] != "whitted"
+    side = tile or TILE
+    units = 0
+    if whitted:
+        steps = -(-s["spp"] // spp_per_pass) if spp_per_pass else len(passes(s["spp"]))
+        units += -(-w // side) * -(-h // side) * steps
+    if light:
+        batches = -(-s["photons"] // photon_batch)
+        units += batches
+        if batches > MAX_UNITS:
+            raise ParameterError("photon_batch", photon_batch, f">= {s['photons'] // MAX_UNITS + 1}"
+                                 f" for {s['photons']} photons (at most {MAX_UNITS:,} batches)")
+    if units > MAX_UNITS:
+        raise ParameterError("spp_per_pass", spp_per_pass, f"larger: {units:,} units of work "
+                             f"(at most {MAX_UNITS:,})")
+    tracks = int(whitted) + int(light)
+    photon_films = (executor.workers + executor.window) * 12 if light else 0
+    need = w * h * (32 * tracks + 32 + photon_films) + units * 320
+    what = f"a {w}x{h} render ({s['integrator']})"
+    try:
+        limits.check_memory(need, "size", (w, h), what)
+    except limits.MemoryLimitError as exc:
+        if s["size_given"]:
+            raise
+        raise UserError(str(exc).replace("size ", "", 1), source=source,
+                        field="render.width/height") from None
 
 
 def _for_integrator(loaded: LoadedScene, integrator: str) -> LoadedScene:
@@ -105,7 +136,7 @@ def render(scene, *, integrator: str | None = None, spp: int | None = None,
            resume: bool = False, checkpoint_every: float = 5.0, distributed: bool = False,
            client=None, scheduler: str | None = None, workers: int | None = None,
            overrides: dict | None = None, stop: StopSignal | None = None,
-           hook=None) -> RenderResult:
+           hook=None, exposure: float | str | None = None) -> RenderResult:
     """Render ``scene`` as its ``[render]`` table says, with keyword overrides.
 
     ``scene`` is a :class:`~spectral.scene.LoadedScene`, a TOML path, a built-in name or a
@@ -139,7 +170,17 @@ def render(scene, *, integrator: str | None = None, spp: int | None = None,
         LocalCluster of ``workers`` processes (``distributed=True`` alone starts one).
     stop, hook
         A :class:`~spectral.render.driver.StopSignal` to stop the render from another thread
-        (SIGINT and SIGTERM stop it too); ``hook(unit)`` runs before each unit (tests).
+        (SIGINT and SIGTERM stop it too; a second signal stops waiting for the units
+        running); ``hook(unit)`` runs before each unit (tests).
+    exposure
+        Stops of exposure for the displayed image (PNG), or ``"auto"``
+        (:func:`spectral.physics.display.auto_exposure`); default the scene's. The film and
+        the linear outputs do not depend on it.
+
+    Every argument is checked before any work, with the command line's rules; a size whose
+    films the machine's memory cannot hold is refused up front. Errors are
+    :class:`~spectral.errors.ParameterError` (a :class:`~spectral.errors.UserError`)
+    naming the parameter.
 
     Returns
     -------
@@ -150,20 +191,23 @@ def render(scene, *, integrator: str | None = None, spp: int | None = None,
     s = _settings(loaded, integrator, spp, photons, size, seed)
     loaded = _for_integrator(loaded, s["integrator"])
     _check_options(tile, spp_per_pass, photon_batch, time_budget, checkpoint_every)
+    if exposure is not None:
+        exposure = limits.exposure("exposure", exposure)
     t0 = time.perf_counter()
     executor = _executor(distributed, client, scheduler, workers, threads)
+    outcome = None
     try:
+        _check_size(s, tile, spp_per_pass, photon_batch, executor, loaded.source)
         plan, prog, before, resumed = _start(checkpoint, resume, _planner(
             loaded, s, tile, spp_per_pass, photon_batch, executor), device)
         ckp = Checkpointer(Path(checkpoint) if checkpoint is not None else None,
                            checkpoint_every, device, loaded.model.scene.name or loaded.source,
                            before, t0, t0)
-        outcome = None
         if not prog.complete:
             executor.start(make_job(loaded, plan, device, hook))
             outcome = _drive(plan, prog, executor, ckp, time_budget, progress, stop)
     finally:
-        executor.close()
+        _close(executor, outcome)
     extra = {"integrator": plan.integrator, "device": device,
              "triangles": outcome.triangles if outcome else 0,
              ("workers" if executor.distributed else "threads"): executor.workers}
@@ -171,8 +215,25 @@ def render(scene, *, integrator: str | None = None, spp: int | None = None,
         extra.update(distributed=True, scheduler=executor.scheduler, tile=plan.tile,
                      units=plan.units)
     if checkpoint is not None:
-        extra.update(checkpoint=str(checkpoint), resumed=resumed)
-    return assemble(loaded, plan, prog, ckp.elapsed(), outcome, extra)
+        extra.update(checkpoint=str(checkpoint), resumed=resumed,
+                     checkpoint_current=ckp.current)
+    res = assemble(loaded, plan, prog, ckp.elapsed(), outcome, extra)
+    if exposure is not None:
+        res.exposure_stops = exposure
+    return res
+
+
+def _close(executor, outcome) -> None:
+    """Close the executor; after a second signal, without waiting for the units running
+    (their threads end on their own; the command line exits without joining them)."""
+    if outcome is None or not outcome.abandoned:
+        executor.close()
+        return
+    pool = getattr(executor, "_pool", None)
+    if pool is not None:
+        pool.shutdown(wait=False, cancel_futures=True)
+    else:
+        executor.close()
 
 
 def _check_options(tile, spp_per_pass, photon_batch, time_budget, checkpoint_every) -> None:
@@ -180,10 +241,10 @@ def _check_options(tile, spp_per_pass, photon_batch, time_budget, checkpoint_eve
                     ("tile", tile)):
         if v is not None:
             _positive_int(name, v)
-    if time_budget is not None and not (math.isfinite(time_budget) and time_budget > 0):
-        raise ParameterError("time_budget", time_budget, "a number of seconds > 0")
-    if not (math.isfinite(checkpoint_every) and checkpoint_every >= 0):
-        raise ParameterError("checkpoint_every", checkpoint_every, "a number of seconds >= 0")
+    if time_budget is not None:
+        limits.number("time_budget", time_budget, low=0, low_open=True,
+                      what="a number of seconds")
+    limits.number("checkpoint_every", checkpoint_every, low=0, what="a number of seconds")
 
 
 def _planner(loaded: LoadedScene, s: dict, tile, spp_per_pass, photon_batch, executor):
@@ -230,4 +291,5 @@ def assemble(loaded: LoadedScene, plan, prog: Progress, seconds: float, outcome,
     return RenderResult(xyz, samples, seconds, sum(f.rays for f in prog.films),
                         loaded.model.scene.name or loaded.source, plan.seed,
                         r.exposure_stops, bool(outcome and outcome.interrupted), extra,
-                        r.tonemap, outcome.signal if outcome else None)
+                        r.tonemap, outcome.signal if outcome else None,
+                        abandoned=bool(outcome and outcome.abandoned))

@@ -35,11 +35,15 @@ import numpy as np
 
 from spectral.errors import CheckpointError
 from spectral.render.film import Progress, TrackFilm
-from spectral.render.output import atomic_write
+from spectral.render.output import OutputError, atomic_write
 from spectral.render.plan import RenderPlan, tiles
 from spectral.scene import LoadedScene
 from spectral.scene.materials import ImageTexture
 from spectral.scene.model import MeshObject
+
+class CheckpointWarning(UserWarning):
+    """A checkpoint that could not be written; the render goes on."""
+
 
 MAGIC = b"SPECCKPT"
 FORMAT_VERSION = 2
@@ -251,7 +255,13 @@ def _check_consistent(film: TrackFilm, steps: np.ndarray, regions, ranges, name:
 
 @dataclass
 class Checkpointer:
-    """Writes the render state every ``every`` seconds, and when told to at the end."""
+    """Writes the render state every ``every`` seconds, and when told to at the end.
+
+    A write that fails (a full disk, a folder gone read-only) must not cost the render: it
+    warns once, the render goes on, and the next write (at the latest the final one) tries
+    again. ``current`` says whether the last write that was asked for succeeded, so a
+    caller knows whether the checkpoint holds the samples.
+    """
 
     path: Path | None
     every: float = 5.0
@@ -261,16 +271,27 @@ class Checkpointer:
     t0: float = field(default_factory=time.perf_counter)
     last: float = field(default_factory=time.perf_counter)
     writes: int = 0
+    current: bool = False
+    failures: int = 0
 
     def maybe(self, progress: Progress, force: bool = False) -> None:
         if self.path is None:
             return
         now = time.perf_counter()
         if force or now - self.last >= self.every:
-            write_checkpoint(self.path, progress, seconds=self.elapsed(), device=self.device,
-                             scene_name=self.scene_name)
+            try:
+                write_checkpoint(self.path, progress, seconds=self.elapsed(),
+                                 device=self.device, scene_name=self.scene_name)
+            except OutputError as exc:
+                self.current = False
+                self.failures += 1
+                if self.failures == 1:
+                    warnings.warn(f"checkpoint not written ({exc}); the render goes on and "
+                                  "will try again", CheckpointWarning, stacklevel=2)
+            else:
+                self.current = True
+                self.writes += 1
             self.last = time.perf_counter()
-            self.writes += 1
 
     def elapsed(self) -> float:
         return self.seconds_before + time.perf_counter() - self.t0

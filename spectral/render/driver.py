@@ -8,7 +8,8 @@ everywhere:
   image;
 - **interruption**: SIGINT (Ctrl-C) or SIGTERM once stops the whole render, every track of
   it; the units running finish and are merged, the rest are dropped, and the result says
-  which signal ended it (a second Ctrl-C stops waiting for the running units);
+  which signal ended it. A second SIGINT or SIGTERM stops waiting for the units running:
+  the loop returns at once with what was merged (``Outcome.abandoned``);
 - **progress**: one bar per track, counting samples or photons, so its ETA is in the work
   that remains;
 - **checkpoints**: the state is written every few seconds and when the loop ends.
@@ -16,6 +17,7 @@ everywhere:
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import threading
 import time
@@ -25,15 +27,22 @@ from spectral.render.film import Progress
 from spectral.render.plan import RenderPlan, Unit
 
 
+class Abandon(Exception):
+    """Raised in the main thread by a second signal while the loop waits for units."""
+
+
 class StopSignal:
-    """A request to stop a render: set by SIGINT/SIGTERM (while :meth:`installed`) or by
-    :meth:`request` from code (an animation's caller, a test)."""
+    """A request to stop a render: set by SIGINT/SIGTERM (while installed as a context
+    manager) or by :meth:`request` from code (an animation's caller, a test). A second
+    signal (or :meth:`abandon`) asks the loop to stop waiting for the units running."""
 
     NAMES = {signal.SIGINT: "SIGINT", signal.SIGTERM: "SIGTERM"}
 
     def __init__(self):
         self.signal: str | None = None
         self._event = threading.Event()
+        self.abandoned = False
+        self._waiting = False
         self._old: dict = {}
         self._depth = 0
 
@@ -46,10 +55,29 @@ class StopSignal:
             self.signal = name
             self._event.set()
 
+    def abandon(self) -> None:
+        """Stop waiting for the units running (a second signal does this)."""
+        self.abandoned = True
+        self._event.set()
+
     def _handler(self, signum, frame) -> None:
-        self.request(self.NAMES.get(signum, str(signum)))
-        # A second Ctrl-C raises KeyboardInterrupt: stop waiting for the units running.
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+        if not self.requested:
+            self.request(self.NAMES.get(signum, str(signum)))
+            return
+        self.abandon()
+        if self._waiting:   # only a wait is interrupted, never a merge or a write
+            raise Abandon()
+
+    @contextlib.contextmanager
+    def waiting(self):
+        """The block is a wait for units, which a second signal may interrupt."""
+        self._waiting = True
+        try:
+            if self.abandoned:
+                raise Abandon()
+            yield
+        finally:
+            self._waiting = False
 
     def __enter__(self) -> "StopSignal":
         """Catch SIGINT and SIGTERM while the block runs (re-entrant: an animation's signal
@@ -136,6 +164,7 @@ class Outcome:
     interrupted: bool
     signal: str | None
     triangles: int = 0
+    abandoned: bool = False    # units were still running when the loop returned
 
 
 def drive(progress: Progress, executor, *, budget: Budget | None = None,
@@ -153,9 +182,10 @@ def drive(progress: Progress, executor, *, budget: Budget | None = None,
                         break
                     u = pending.pop(0)
                     live[executor.submit(u)] = u
-            if not live:
+            if not live or stop.abandoned:
                 break
-            done, _ = executor.wait(list(live))
+            with stop.waiting():
+                done, _ = executor.wait(list(live))
             for f in sorted(done, key=lambda f: _order(live[f])):
                 if f.cancelled():
                     del live[f]
@@ -173,12 +203,15 @@ def drive(progress: Progress, executor, *, budget: Budget | None = None,
             if stop.requested and live:
                 executor.cancel(list(live))
                 pending = []
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, Abandon) as exc:
         stop.request("SIGINT")
+        if isinstance(exc, Abandon):
+            stop.abandon()
         executor.cancel(list(live))
     if checkpointer is not None:
         checkpointer.maybe(progress, force=True)
-    return Outcome(stop.requested, stop.signal, triangles)
+    running = bool(live) and any(not f.done() for f in live)
+    return Outcome(stop.requested, stop.signal, triangles, stop.abandoned and running)
 
 
 def _order(u: Unit) -> tuple[int, int, int]:
