@@ -121,7 +121,8 @@ def section(name: str, heading: str, schema: dict) -> str:
     lines += ["| field | type | unit | default | meaning | eq. |",
               "| --- | --- | --- | --- | --- | --- |"]
     required = set(schema.get("required", []))
-    lines += [_row(k, p, k in required) for k, p in schema.get("properties", {}).items()]
+    props = sorted(schema.get("properties", {}).items(), key=lambda kv: kv[0] != "type")
+    lines += [_row(k, p, k in required) for k, p in props]  # type first, as scenes write it
     return "\n".join(lines) + "\n"
 
 

@@ -42,6 +42,8 @@ def test_export_loads_back_to_the_same_model(name, full, tmp_path, monkeypatch):
     scene = load_scene(name)
     again = load_scene(export_toml(scene, full=full))  # paths absolute: any folder works
     assert _resolved(again) == _resolved(scene)
+    if _resolved(scene) == scene.model.model_dump():  # names no file: the very same model
+        assert again.model == scene.model
     dest = tmp_path / "sub" / f"{name}.toml"
     dest.parent.mkdir()
     dest.write_text(export_toml(scene, dest, full=full), encoding="utf-8")
