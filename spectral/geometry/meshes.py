@@ -115,6 +115,9 @@ def load_mesh(path: str | Path, *, source: str | None = None, field: str | None 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             tm = trimesh.load(str(p), force="mesh", process=False, maintain_order=True)
+    except ModuleNotFoundError as exc:  # an optional dependency of trimesh for this file
+        raise UserError(f"cannot read mesh: trimesh needs the package {exc.name!r} for it "
+                        f"(pip install {exc.name})", **where) from None
     except Exception as exc:  # trimesh raises many kinds for a bad file
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise UserError(f"cannot read mesh ({msg})", **where) from None

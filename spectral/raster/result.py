@@ -14,7 +14,7 @@ from pathlib import Path
 import imageio.v3 as iio
 import numpy as np
 
-from spectral.render.output import atomic_write
+from spectral.render.output import write_bytes
 
 
 @dataclass
@@ -71,8 +71,10 @@ def to_srgb8(image: np.ndarray) -> np.ndarray:
 
 
 def save_png(image: np.ndarray, path) -> Path:
-    """Write a linear RGB image as an sRGB PNG, atomically (temp file beside it, then rename)."""
-    with atomic_write(path) as tmp:
-        # the temporary name ends in .part: name the format
-        iio.imwrite(tmp, to_srgb8(image), extension=".png")
-    return Path(path)
+    """Write a linear RGB image as an sRGB PNG, atomically (temp file beside it, then rename).
+
+    The PNG is encoded in memory and written with ordinary writes, so a full disk is one
+    :class:`~spectral.render.output.OutputError` (imageio writing to a file itself reports
+    the failure again, with a traceback, when it is collected)."""
+    data = iio.imwrite("<bytes>", to_srgb8(image), extension=".png")
+    return write_bytes(path, data)

@@ -23,7 +23,7 @@ from spectral.errors import UserError
 from spectral.render.api import render
 from spectral.render.driver import StopSignal
 from spectral.render.executors import connect, require_distributed
-from spectral.render.output import atomic_write, check_destinations, write_text
+from spectral.render.output import check_destinations, write_bytes, write_text
 from spectral.render.sweep import Sweep, parse_sweep
 from spectral.scene import LoadedScene, load_scene
 
@@ -151,8 +151,9 @@ def _write_animation(out: Path, loaded, sw, paths, values, images, meta, fps, se
     import imageio.v3 as iio
 
     gif = out.with_suffix(".gif")
-    with atomic_write(gif) as tmp:
-        iio.imwrite(tmp, np.stack(images), extension=".gif", duration=1000.0 / fps, loop=0)
+    # encoded in memory, written by ordinary writes: a full disk is one OutputError
+    write_bytes(gif, iio.imwrite("<bytes>", np.stack(images), extension=".gif",
+                                 duration=1000.0 / fps, loop=0))
     mp4 = _write_mp4(out.with_suffix(".mp4"), images, fps)
     manifest = out.with_suffix(".json")
     doc = {"scene": loaded.model.scene.name or loaded.source, "sweep": sw.text,
@@ -175,10 +176,10 @@ def _write_mp4(path: Path, images: list[np.ndarray], fps: float) -> Path | None:
     # yuv420p needs even sides: pad by one edge pixel rather than drop the video.
     frames = [np.pad(im, ((0, h % 2), (0, w % 2), (0, 0)), mode="edge") for im in images]
     try:
-        with atomic_write(path) as tmp:
-            iio.imwrite(tmp, np.stack(frames), plugin="pyav", extension=".mp4",
-                        codec="libx264", fps=fps)
+        data = iio.imwrite("<bytes>", np.stack(frames), plugin="pyav", extension=".mp4",
+                           codec="libx264", fps=fps)
     except Exception as exc:  # noqa: BLE001 - a codec missing from this PyAV build
         warnings.warn(f"{path}: no MP4 written ({type(exc).__name__}: {exc})", stacklevel=2)
         return None
+    write_bytes(path, data)
     return path

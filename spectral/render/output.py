@@ -115,8 +115,18 @@ def check_destination(path, suffixes: Iterable[str] | None = None) -> Path:
     if base == p.parent:
         _probe(p)
     elif not os.access(base, os.W_OK | os.X_OK):
-        raise OutputError(f"cannot write {p}: cannot create folders in {base}")
+        raise OutputError(f"cannot write {p}: cannot create folders in {base} "
+                          f"({_why_unwritable(base)})")
     return p
+
+
+def _why_unwritable(folder: Path) -> str:
+    try:
+        if os.statvfs(folder).f_flag & os.ST_RDONLY:
+            return os.strerror(errno.EROFS)
+    except OSError:
+        pass
+    return os.strerror(errno.EACCES)
 
 
 def _probe(p: Path) -> None:
@@ -144,12 +154,30 @@ def _writing(finals: list[Path], tmps: list[Path]) -> Path:
     return existing[-1] if existing else finals[0]
 
 
-def _make_parents(finals: list[Path]) -> None:
+def _make_parents(finals: list[Path]) -> list[Path]:
+    """Create the destinations' folders; the ones made here, deepest first."""
+    made: list[Path] = []
     for p in finals:
+        missing = []
+        q = p.parent
+        while not q.exists() and q != q.parent:
+            missing.append(q)
+            q = q.parent
         try:
             p.parent.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
+            _remove_dirs(made)
             raise output_error(exc, p) from None
+        made = missing + made
+    return made
+
+
+def _remove_dirs(dirs: list[Path]) -> None:
+    for d in dirs:
+        try:
+            d.rmdir()
+        except OSError:
+            pass
 
 
 @contextlib.contextmanager
@@ -162,8 +190,9 @@ def atomic_group(paths, *, fsync: bool = False) -> Iterator[list[Path]]:
     (checkpoints, whose loss would cost a render).
     """
     finals = [Path(p) for p in paths]
-    _make_parents(finals)
+    made = _make_parents(finals)
     tmps = [temporary_name(p) for p in finals]
+    done = False
     try:
         try:
             yield tmps
@@ -177,9 +206,12 @@ def atomic_group(paths, *, fsync: bool = False) -> Iterator[list[Path]]:
                 os.replace(t, p)
             except OSError as exc:
                 raise output_error(exc, p) from None
+        done = True
     finally:
         for t in tmps:
             t.unlink(missing_ok=True)
+        if not done:
+            _remove_dirs(made)   # a failed write leaves no empty folders either
 
 
 @contextlib.contextmanager
