@@ -193,9 +193,11 @@ def _rays(origins, directions, wavelengths_nm):
     o = _floats("origin", origins, 2)
     d = _floats("direction", directions, 2)
     lam = _floats("wavelength_nm", wavelengths_nm, 1)
-    if o.shape[-1] != 3 or d.shape[-1] != 3 or o.ndim != 2 or d.ndim != 2 or lam.ndim != 1:
-        raise UserError("origins and directions are (n, 3) or one 3-vector; wavelengths a "
-                        "number or a list")
+    for name, a, value in (("origin", o, origins), ("direction", d, directions)):
+        if a.ndim != 2 or a.shape[-1] != 3:
+            raise ParameterError(name, value, "three numbers x, y, z (or an (n, 3) array)")
+    if lam.ndim != 1:
+        raise ParameterError("wavelength_nm", wavelengths_nm, "a number or a list of numbers")
     n = max(len(o), len(d), len(lam))
     try:
         return (np.broadcast_to(o, (n, 3)), np.broadcast_to(d, (n, 3)),

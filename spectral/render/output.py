@@ -201,6 +201,10 @@ def atomic_group(paths, *, fsync: bool = False) -> Iterator[list[Path]]:
                     _fsync(t)
         except OSError as exc:
             raise output_error(exc, _writing(finals, tmps)) from None
+        for p in finals:   # the one rename that can fail in a folder we wrote in: all or none
+            if p.is_dir():
+                raise OutputError(f"cannot write {p}: it is an existing folder",
+                                  EXIT_BAD_INPUT)
         for t, p in zip(tmps, finals):
             try:
                 os.replace(t, p)
