@@ -23,7 +23,7 @@ from spectral.errors import UserError
 from spectral.render.api import render
 from spectral.render.driver import StopSignal
 from spectral.render.executors import connect, require_distributed
-from spectral.render.output import check_destinations, write_bytes, write_text
+from spectral.render.output import OutputError, check_destinations, write_bytes, write_text
 from spectral.render.sweep import Sweep, parse_sweep
 from spectral.scene import LoadedScene, load_scene
 
@@ -134,7 +134,10 @@ def render_animation(scene: LoadedScene | str | dict, frames: int, sweep: Sweep 
         for i, res in runs:
             res.extra.update({"frame": i, "frames": frames, "sweep": sw.text,
                               "value": values[i]})
-            res.save(paths[i])
+            try:
+                res.save(paths[i])
+            except OutputError as exc:   # the frames before are written; keep this one's
+                raise res.rescue(exc) from None
             images[i], meta[i] = res.srgb8(), res.metadata()
             rays += res.rays
             if on_frame is not None:
