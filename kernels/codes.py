@@ -12,8 +12,9 @@ SHAPE_PLANE = 1
 SHAPE_BOX = 2
 SHAPE_PRISM = 3
 SHAPE_LENS = 4
+SHAPE_HALFSPACE = 5      # the side of a plane opposite its normal: one flat interface
 SHAPES = {"sphere": SHAPE_SPHERE, "plane": SHAPE_PLANE, "box": SHAPE_BOX,
-          "prism": SHAPE_PRISM, "lens": SHAPE_LENS}
+          "prism": SHAPE_PRISM, "lens": SHAPE_LENS, "halfspace": SHAPE_HALFSPACE}
 
 # Lights (LightK.kind)
 LIGHT_POINT = 0

@@ -15,6 +15,8 @@ normals, so a ray leaving a solid sees dot(d, n) > 0. Local frames:
 
 import warp as wp
 
+from kernels.codes import SHAPE_BOX, SHAPE_HALFSPACE, SHAPE_LENS, SHAPE_PLANE, SHAPE_PRISM
+
 MISS = wp.constant(-1.0)
 
 
@@ -23,6 +25,16 @@ class SurfHit:
     t: float
     n: wp.vec3
     uv: wp.vec2
+    face: int            # which face of the shape (FACE_* below): how to put p back on it
+
+
+# Faces, per shape: how refine_local puts a hit point back onto the exact surface.
+FACE_ANY = wp.constant(0)        # a sphere, a plane
+FACE_PRISM_SIDE_L = wp.constant(1)
+FACE_PRISM_SIDE_R = wp.constant(2)
+FACE_LENS_FRONT = wp.constant(0)
+FACE_LENS_BACK = wp.constant(1)
+FACE_LENS_EDGE = wp.constant(2)
 
 
 @wp.func
@@ -31,15 +43,17 @@ def no_hit() -> SurfHit:
     h.t = MISS
     h.n = wp.vec3(0.0, 1.0, 0.0)
     h.uv = wp.vec2(0.0, 0.0)
+    h.face = 0
     return h
 
 
 @wp.func
-def make_hit(t: float, n: wp.vec3, uv: wp.vec2) -> SurfHit:
+def make_hit(t: float, n: wp.vec3, uv: wp.vec2, face: int) -> SurfHit:
     h = SurfHit()
     h.t = t
     h.n = n
     h.uv = uv
+    h.face = face
     return h
 
 
@@ -84,7 +98,7 @@ def hit_sphere(o: wp.vec3, d: wp.vec3, r: float, tmin: float, tmax: float) -> Su
         return no_hit()
     p = o + t * d
     # uv (two inverse trigonometric calls) is left to the caller, for the closest hit only
-    return make_hit(t, p / r, wp.vec2(0.0, 0.0))
+    return make_hit(t, p / r, wp.vec2(0.0, 0.0), FACE_ANY)
 
 
 @wp.func
@@ -101,53 +115,80 @@ def hit_plane(o: wp.vec3, d: wp.vec3, half_x: float, half_z: float, radius: floa
         return no_hit()
     if radius > 0.0 and p[0] * p[0] + p[2] * p[2] > radius * radius:
         return no_hit()
-    return make_hit(t, wp.vec3(0.0, 1.0, 0.0), wp.vec2(p[0], p[2]))
+    return make_hit(t, wp.vec3(0.0, 1.0, 0.0), wp.vec2(p[0], p[2]), FACE_ANY)
+
+
+@wp.struct
+class Interval:
+    """A ray's interval inside a convex solid, with the faces it enters and leaves by."""
+
+    t_in: float
+    n_in: wp.vec3
+    f_in: int
+    t_out: float
+    n_out: wp.vec3
+    f_out: int
 
 
 @wp.func
-def clip_halfspace(o: wp.vec3, d: wp.vec3, n: wp.vec3, off: float, t_in: float,
-                   n_in: wp.vec3, t_out: float, n_out: wp.vec3):
+def whole_line() -> Interval:
+    iv = Interval()
+    iv.t_in = -1.0e30
+    iv.n_in = wp.vec3(0.0)
+    iv.f_in = 0
+    iv.t_out = 1.0e30
+    iv.n_out = wp.vec3(0.0)
+    iv.f_out = 0
+    return iv
+
+
+@wp.func
+def clip_halfspace(o: wp.vec3, d: wp.vec3, n: wp.vec3, off: float, face: int,
+                   iv: Interval) -> Interval:
     """Clip the ray's interval against the half-space dot(n, p) ≤ off (n outward)."""
+    out = iv
     denom = wp.dot(n, d)
     num = off - wp.dot(n, o)
     if wp.abs(denom) < 1.0e-12:
-        if num < 0.0:
-            return 1.0, n_in, 0.0, n_out  # parallel and outside: empty interval
-        return t_in, n_in, t_out, n_out
+        if num < 0.0:  # parallel and outside: empty interval
+            out.t_in = 1.0
+            out.t_out = 0.0
+        return out
     t = num / denom
     if denom < 0.0:
-        if t > t_in:
-            return t, n, t_out, n_out
-    elif t < t_out:
-        return t_in, n_in, t, n
-    return t_in, n_in, t_out, n_out
+        if t > iv.t_in:
+            out.t_in = t
+            out.n_in = n
+            out.f_in = face
+    elif t < iv.t_out:
+        out.t_out = t
+        out.n_out = n
+        out.f_out = face
+    return out
 
 
 @wp.func
-def convex_hit(t_in: float, n_in: wp.vec3, t_out: float, n_out: wp.vec3, tmin: float,
-               tmax: float, p_uv: wp.vec3) -> SurfHit:
+def convex_hit(iv: Interval, tmin: float, tmax: float) -> SurfHit:
     """The first crossing of a convex solid: entry, or exit when the ray starts inside."""
-    if t_in > t_out:
+    if iv.t_in > iv.t_out:
         return no_hit()
-    if t_in > tmin and t_in < tmax:
-        return make_hit(t_in, n_in, wp.vec2(p_uv[0], p_uv[1]))
-    if t_out > tmin and t_out < tmax:
-        return make_hit(t_out, n_out, wp.vec2(p_uv[0], p_uv[1]))
+    if iv.t_in > tmin and iv.t_in < tmax:
+        return make_hit(iv.t_in, iv.n_in, wp.vec2(0.0, 0.0), iv.f_in)
+    if iv.t_out > tmin and iv.t_out < tmax:
+        return make_hit(iv.t_out, iv.n_out, wp.vec2(0.0, 0.0), iv.f_out)
     return no_hit()
 
 
 @wp.func
 def hit_box(o: wp.vec3, d: wp.vec3, half: wp.vec3, tmin: float, tmax: float) -> SurfHit:
-    t_in = float(-1.0e30)
-    t_out = float(1.0e30)
-    n_in = wp.vec3(0.0)
-    n_out = wp.vec3(0.0)
+    """|x|, |y|, |z| ≤ half; face 2k + 0 is x_k = +half_k, 2k + 1 is x_k = −half_k."""
+    iv = whole_line()
     for k in range(3):
         e = wp.vec3(0.0)
         e[k] = 1.0
-        t_in, n_in, t_out, n_out = clip_halfspace(o, d, e, half[k], t_in, n_in, t_out, n_out)
-        t_in, n_in, t_out, n_out = clip_halfspace(o, d, -e, half[k], t_in, n_in, t_out, n_out)
-    h = convex_hit(t_in, n_in, t_out, n_out, tmin, tmax, wp.vec3(0.0))
+        iv = clip_halfspace(o, d, e, half[k], 2 * k, iv)
+        iv = clip_halfspace(o, d, -e, half[k], 2 * k + 1, iv)
+    h = convex_hit(iv, tmin, tmax)
     if h.t > 0.0:
         p = o + h.t * d
         h.uv = wp.vec2(p[0] + p[1], p[2] + p[1])
@@ -157,24 +198,16 @@ def hit_box(o: wp.vec3, d: wp.vec3, half: wp.vec3, tmin: float, tmax: float) -> 
 @wp.func
 def hit_prism(o: wp.vec3, d: wp.vec3, side: float, height: float, length: float,
               tmin: float, tmax: float) -> SurfHit:
-    t_in = float(-1.0e30)
-    t_out = float(1.0e30)
-    n_in = wp.vec3(0.0)
-    n_out = wp.vec3(0.0)
+    iv = whole_line()
     apex = wp.vec3(0.0, height, 0.0)
     nl = wp.normalize(wp.vec3(-height, 0.5 * side, 0.0))
     nr = wp.normalize(wp.vec3(height, 0.5 * side, 0.0))
-    t_in, n_in, t_out, n_out = clip_halfspace(o, d, wp.vec3(0.0, -1.0, 0.0), 0.0, t_in, n_in,
-                                              t_out, n_out)
-    t_in, n_in, t_out, n_out = clip_halfspace(o, d, nl, wp.dot(nl, apex), t_in, n_in, t_out,
-                                              n_out)
-    t_in, n_in, t_out, n_out = clip_halfspace(o, d, nr, wp.dot(nr, apex), t_in, n_in, t_out,
-                                              n_out)
-    t_in, n_in, t_out, n_out = clip_halfspace(o, d, wp.vec3(0.0, 0.0, 1.0), 0.5 * length, t_in,
-                                              n_in, t_out, n_out)
-    t_in, n_in, t_out, n_out = clip_halfspace(o, d, wp.vec3(0.0, 0.0, -1.0), 0.5 * length, t_in,
-                                              n_in, t_out, n_out)
-    h = convex_hit(t_in, n_in, t_out, n_out, tmin, tmax, wp.vec3(0.0))
+    iv = clip_halfspace(o, d, wp.vec3(0.0, -1.0, 0.0), 0.0, FACE_ANY, iv)       # base y = 0
+    iv = clip_halfspace(o, d, nl, wp.dot(nl, apex), FACE_PRISM_SIDE_L, iv)
+    iv = clip_halfspace(o, d, nr, wp.dot(nr, apex), FACE_PRISM_SIDE_R, iv)
+    iv = clip_halfspace(o, d, wp.vec3(0.0, 0.0, 1.0), 0.5 * length, 3, iv)      # z = +L/2
+    iv = clip_halfspace(o, d, wp.vec3(0.0, 0.0, -1.0), 0.5 * length, 4, iv)     # z = −L/2
+    h = convex_hit(iv, tmin, tmax)
     if h.t > 0.0:
         p = o + h.t * d
         h.uv = wp.vec2(p[0], p[1])
@@ -182,15 +215,16 @@ def hit_prism(o: wp.vec3, d: wp.vec3, side: float, height: float, length: float,
 
 
 @wp.func
-def closer(best: SurfHit, t: float, n: wp.vec3, uv: wp.vec2, tmin: float) -> SurfHit:
+def closer(best: SurfHit, t: float, n: wp.vec3, uv: wp.vec2, tmin: float,
+           face: int) -> SurfHit:
     if t > tmin and (best.t < 0.0 or t < best.t):
-        return make_hit(t, n, uv)
+        return make_hit(t, n, uv, face)
     return best
 
 
 @wp.func
 def lens_cap(best: SurfHit, o: wp.vec3, d: wp.vec3, zv: float, r: float, sgn: float,
-             h: float, tmin: float, tmax: float) -> SurfHit:
+             h: float, tmin: float, tmax: float, face: int) -> SurfHit:
     """A lens face with vertex at z = zv, radius r (0: flat), outward normal sign sgn
     (−1 front, +1 back), limited to the semi-diameter h."""
     if r == 0.0:
@@ -198,7 +232,8 @@ def lens_cap(best: SurfHit, o: wp.vec3, d: wp.vec3, zv: float, r: float, sgn: fl
             t = (zv - o[2]) / d[2]
             p = o + t * d
             if t < tmax and p[0] * p[0] + p[1] * p[1] <= h * h:
-                return closer(best, t, wp.vec3(0.0, 0.0, sgn), wp.vec2(p[0], p[1]), tmin)
+                return closer(best, t, wp.vec3(0.0, 0.0, sgn), wp.vec2(p[0], p[1]), tmin,
+                              face)
         return best
     c = wp.vec3(0.0, 0.0, zv + r)
     ok, t0, t1 = sphere_roots(o, d, c, wp.abs(r))
@@ -212,7 +247,7 @@ def lens_cap(best: SurfHit, o: wp.vec3, d: wp.vec3, zv: float, r: float, sgn: fl
         p = o + t * d
         # The cap on the vertex's side of the centre, within the semi-diameter.
         if t < tmax and (p[2] - c[2]) * (-r) > 0.0 and p[0] * p[0] + p[1] * p[1] <= h * h:
-            out = closer(out, t, (p - c) * (-sgn / r), wp.vec2(p[0], p[1]), tmin)
+            out = closer(out, t, (p - c) * (-sgn / r), wp.vec2(p[0], p[1]), tmin, face)
     return out
 
 
@@ -227,8 +262,8 @@ def lens_sag(r: float, h: float) -> float:
 def hit_lens(o: wp.vec3, d: wp.vec3, r1: float, r2: float, thick: float, h: float,
              tmin: float, tmax: float) -> SurfHit:
     best = no_hit()
-    best = lens_cap(best, o, d, -0.5 * thick, r1, -1.0, h, tmin, tmax)
-    best = lens_cap(best, o, d, 0.5 * thick, r2, 1.0, h, tmin, tmax)
+    best = lens_cap(best, o, d, -0.5 * thick, r1, -1.0, h, tmin, tmax, FACE_LENS_FRONT)
+    best = lens_cap(best, o, d, 0.5 * thick, r2, 1.0, h, tmin, tmax, FACE_LENS_BACK)
     # The cylindrical edge between the two faces' rims.
     a = d[0] * d[0] + d[1] * d[1]
     if a > 1.0e-12:
@@ -246,7 +281,83 @@ def hit_lens(o: wp.vec3, d: wp.vec3, r1: float, r2: float, thick: float, h: floa
                 p = o + t * d
                 if t < tmax and p[2] >= z_lo and p[2] <= z_hi:
                     best = closer(best, t, wp.vec3(p[0] / h, p[1] / h, 0.0),
-                                  wp.vec2(p[2], wp.atan2(p[1], p[0])), tmin)
+                                  wp.vec2(p[2], wp.atan2(p[1], p[0])), tmin, FACE_LENS_EDGE)
     if best.t >= tmax:
         return no_hit()
     return best
+
+
+@wp.func
+def abs3(v: wp.vec3) -> wp.vec3:
+    return wp.vec3(wp.abs(v[0]), wp.abs(v[1]), wp.abs(v[2]))
+
+
+@wp.func
+def gamma(n: float, u: float) -> float:
+    """γ_n = n·u/(1 − n·u): the bound on the relative error of n roundings (Higham; pbrt-v4
+    §6.8), u the unit roundoff of the working precision."""
+    return n * u / (1.0 - n * u)
+
+
+@wp.func
+def prism_face_normal(face: int, side: float, height: float) -> wp.vec3:
+    if face == FACE_PRISM_SIDE_L:
+        return wp.normalize(wp.vec3(-height, 0.5 * side, 0.0))
+    if face == FACE_PRISM_SIDE_R:
+        return wp.normalize(wp.vec3(height, 0.5 * side, 0.0))
+    if face == 3:
+        return wp.vec3(0.0, 0.0, 1.0)
+    if face == 4:
+        return wp.vec3(0.0, 0.0, -1.0)
+    return wp.vec3(0.0, -1.0, 0.0)
+
+
+@wp.func
+def onto_cap(p: wp.vec3, zv: float, r: float, sgn: float):
+    """A lens face (vertex z = zv, radius r, 0 flat; outward sign sgn): p onto it, the
+    normal, and the magnitudes its error scales with (a cap's centre can be far away)."""
+    if r == 0.0:
+        q = wp.vec3(p[0], p[1], zv)
+        return q, wp.vec3(0.0, 0.0, sgn), abs3(q)
+    c = wp.vec3(0.0, 0.0, zv + r)
+    q = p - c
+    q = q * (wp.abs(r) / wp.length(q))
+    return c + q, q * (-sgn / r), abs3(c) + abs3(q)
+
+
+@wp.func
+def refine_local(kind: int, face: int, a: wp.vec3, b: wp.vec3, p: wp.vec3):
+    """A hit point in the shape's frame put back exactly onto the face it lies on, the
+    outward normal there, and the magnitudes (per axis) whose few roundings bound the
+    point's error: |p|, or for a spherical cap |centre| + |p − centre|. The bound does not
+    depend on how far the ray came from: what makes spawned rays' offsets scale-free."""
+    if kind == SHAPE_PLANE or kind == SHAPE_HALFSPACE:
+        q = wp.vec3(p[0], 0.0, p[2])
+        return q, wp.vec3(0.0, 1.0, 0.0), abs3(q)
+    if kind == SHAPE_BOX:
+        k = face / 2
+        sgn = 1.0 - 2.0 * float(face % 2)
+        q = wp.vec3(p)
+        q[k] = sgn * a[k]
+        n = wp.vec3(0.0)
+        n[k] = sgn
+        return q, n, abs3(q)
+    if kind == SHAPE_PRISM:
+        n = prism_face_normal(face, a[0], a[1])
+        q = wp.vec3(p[0], 0.0, p[2])
+        if face == FACE_PRISM_SIDE_L or face == FACE_PRISM_SIDE_R:
+            q = p - (wp.dot(n, p) - n[1] * a[1]) * n   # the apex (0, H, 0) is on the face
+        elif face == 3 or face == 4:
+            q = wp.vec3(p[0], p[1], n[2] * 0.5 * a[2])
+        return q, n, abs3(q) + wp.vec3(0.0, a[1], 0.0)
+    if kind == SHAPE_LENS:
+        if face == FACE_LENS_FRONT:
+            return onto_cap(p, -0.5 * a[2], a[0], -1.0)
+        if face == FACE_LENS_BACK:
+            return onto_cap(p, 0.5 * a[2], a[1], 1.0)
+        rho = wp.sqrt(p[0] * p[0] + p[1] * p[1])
+        s = b[0] / rho
+        q = wp.vec3(p[0] * s, p[1] * s, p[2])
+        return q, wp.vec3(p[0] / rho, p[1] / rho, 0.0), abs3(q)
+    return p, wp.vec3(0.0, 1.0, 0.0), abs3(p)
+

@@ -28,7 +28,7 @@ from kernels.codes import EVENT_ABSORB, EVENT_REFLECT, EVENT_SPLIT, EVENT_TIR
 from kernels.optics import fresnel4, is_dispersive, reflect_dir, refract_dir
 from kernels.rng import STREAM_LOBE, event_rand
 from kernels.scene_query import (Hit, incident_normals, material_ior4, media_beyond,
-                                 medium_top, mirror_reflectance4, offset_point)
+                                 medium_top, mirror_reflectance4, spawn_point)
 from kernels.spectra import Wavelengths
 from kernels.structs import MaterialK, SceneK
 
@@ -53,6 +53,7 @@ class SurfaceEvent:
     t_media: wp.vec4i
     t_count: int
     terminates: int      # 1: the transmitted branch keeps only the hero (terminate_secondary)
+    sheet: int           # 1: a polariser sheet, whose one branch a photon always takes
 
 
 @wp.func
@@ -97,7 +98,7 @@ def reflected_part(sc: SceneK, hit: Hit, d: wp.vec3, media: wp.vec4i, count: int
     ev.n_i = n_i
     ev.n_t = n_i
     ev.fresnel = wp.vec4(0.0)
-    ev.r_o = offset_point(hit.p, ng, sc.ray_eps)
+    ev.r_o = spawn_point(hit.p, hit.err, ng)
     ev.r_d = mirror_direction(d, ng, ns)
     ev.w_mirror = wp.vec4(0.0)
     ev.w_fresnel = wp.vec4(0.0)
@@ -107,6 +108,7 @@ def reflected_part(sc: SceneK, hit: Hit, d: wp.vec3, media: wp.vec4i, count: int
     ev.t_media = media
     ev.t_count = count
     ev.terminates = 0
+    ev.sheet = 0
     ev.kind = EVENT_ABSORB
     if m.kr > 0.0:
         ev.w_mirror = wp.cw_mul(thr, mirror_reflectance4(sc, m, cos_i, n_i, wl.lam))
@@ -142,6 +144,13 @@ def surface_event(sc: SceneK, hit: Hit, d: wp.vec3, media: wp.vec4i, count: int,
     m = sc.materials[hit.material]
     if m.kt <= 0.0:  # opaque: a mirror reflects, anything else ends the ray here
         return ev
+    if m.polariser != 0:  # a thin polariser sheet: Kt/2 of unpolarised light goes straight on
+        ev.kind = EVENT_SPLIT
+        ev.sheet = 1
+        ev.w_trans = thr * (0.5 * m.kt)
+        ev.t_o = spawn_point(hit.p, hit.err, -ev.ng)
+        ev.t_d = d
+        return ev
     n_t, media_t, count_t = media_beyond(sc, hit, ev.front != 0, media, count, wl.lam)
     ev.n_t = n_t
     eta = wp.cw_div(n_t, ev.n_i)
@@ -164,7 +173,7 @@ def surface_event(sc: SceneK, hit: Hit, d: wp.vec3, media: wp.vec4i, count: int,
         return ev
     ev.kind = EVENT_SPLIT
     ev.w_trans = wp.cw_mul(thr, wp.vec4(1.0) - R) * m.kt
-    ev.t_o = offset_point(hit.p, -ev.ng, sc.ray_eps)
+    ev.t_o = spawn_point(hit.p, hit.err, -ev.ng)
     ev.t_d = t_dir
     ev.t_media = media_t
     ev.t_count = count_t

@@ -24,9 +24,13 @@ import warp as wp
 from kernels.codes import (BEAM_SLIT, CAMERA_ORTHOGRAPHIC, LIGHT_BEAM, LIGHT_POINT, LIGHT_RECT,
                            LIGHT_SPHERE, LIGHT_SPOT, N_HERO, PHOTONS_ALL)
 from kernels.interface import SurfaceEvent, surface_event
+from kernels.polarisation import frame_for
+from kernels.polarised import (BRANCH_FRESNEL, BRANCH_MIRROR, BRANCH_TRANS, scale_rows,
+                               stokes_through, unpolarised_rows, weights_of)
+from kernels.geometry import abs3, gamma
 from kernels.rng import PHOTON_BOUNCE, PHOTON_EMIT, rand01
 from kernels.scene_query import (absorption4, intersect_scene, max4, medium_top,
-                                 offset_point, shadow_transmittance, surface_colour)
+                                 shadow_transmittance, spawn_point, surface_colour)
 from kernels.shading import phong_cos_p, retro_cos_p
 from kernels.spectra import (LAMBDA_MIN, N_LAMBDA, Wavelengths, cmf_at, companion_u,
                              make_wavelengths, spectrum4, terminate_secondary,
@@ -35,6 +39,8 @@ from kernels.structs import CameraK, LightK, MaterialK, SceneK
 
 wp.set_module_options({"enable_backward": False})  # no gradients of a render
 
+BRANCH_REFLECTED = wp.constant(1)   # what choose_branch picks (0: absorbed)
+BRANCH_TRANSMITTED = wp.constant(2)
 PHOTON_SAMPLE = wp.constant(-1)  # the sample slot of a photon's surface events (kernels.rng)
 
 
@@ -96,9 +102,10 @@ def cosine_hemisphere(n: wp.vec3, u1: float, u2: float) -> wp.vec3:
 
 
 @wp.func
-def emit_photon(L: LightK, u1: float, u2: float, u3: float, u4: float):
+def emit_photon(L: LightK, u1: float, u2: float, u3: float, u4: float, uround: float):
     """Origin, direction and the light's geometric power factor G (Φ(λ) = G·scale·S(λ))
-    times any directional weight, for one photon of light L."""
+    times any directional weight, for one photon of light L; ``uround`` is the unit roundoff
+    of the working precision (an area light's photons leave past their origin's error)."""
     if L.kind == LIGHT_POINT:
         return L.position, uniform_sphere(u1, u2), 4.0 * wp.pi
     if L.kind == LIGHT_SPOT:
@@ -117,11 +124,13 @@ def emit_photon(L: LightK, u1: float, u2: float, u3: float, u4: float):
         area = wp.length(nc)
         n = nc / area
         o = L.position + u1 * L.u + u2 * L.v
-        return offset_point(o, n, 1.0e-5), cosine_hemisphere(n, u3, u4), wp.pi * area
+        err = gamma(3.0, uround) * (abs3(L.position) + abs3(u1 * L.u) + abs3(u2 * L.v))
+        return spawn_point(o, err, n), cosine_hemisphere(n, u3, u4), wp.pi * area
     if L.kind == LIGHT_SPHERE:
         n = uniform_sphere(u1, u2)
         o = L.position + n * L.radius
-        return offset_point(o, n, 1.0e-5), cosine_hemisphere(n, u3, u4), \
+        err = gamma(3.0, uround) * (abs3(L.position) + abs3(n * L.radius))
+        return spawn_point(o, err, n), cosine_hemisphere(n, u3, u4), \
             wp.pi * 4.0 * wp.pi * L.radius * L.radius
     if L.kind == LIGHT_BEAM:
         if L.shape == BEAM_SLIT:
@@ -194,13 +203,13 @@ def splat_xyz(sc: SceneK, lam: wp.vec4, w: wp.vec4) -> wp.vec3:
 
 @wp.func
 def deposit(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), m: MaterialK,
-            p: wp.vec3, ng: wp.vec3, ns: wp.vec3, wi: wp.vec3, uv: wp.vec2, lam: wp.vec4,
+            p: wp.vec3, err: wp.vec3, ng: wp.vec3, ns: wp.vec3, wi: wp.vec3, uv: wp.vec2, lam: wp.vec4,
             w: wp.vec4) -> int:
     """Next-event estimate towards the camera; returns 1 if a shadow ray was cast."""
     pix, factor, to_cam, dist = camera_splat(cam, p)
     if pix < 0 or wp.dot(to_cam, ng) <= 0.0:
         return 0
-    T = shadow_transmittance(sc, offset_point(p, ng, sc.ray_eps), to_cam, dist * (1.0 - 1.0e-5))
+    T = shadow_transmittance(sc, spawn_point(p, err, ng), to_cam, dist * (1.0 - 1.0e-5))
     if T <= 0.0:
         return 1
     C = surface_colour(sc, m, uv, lam)
@@ -221,12 +230,12 @@ def choose_light(sc: SceneK, u: float):
 
 
 @wp.func
-def follow_event(ev: SurfaceEvent, w: wp.vec4, wl: Wavelengths, media: wp.vec4i, mc: int,
-                 u: float):
-    """One of the event's branches, chosen with the probability of its factor averaged over
-    the wavelengths carried; each wavelength's weight is corrected by its own factor over
-    that average, so every wavelength stays unbiased. (ok, origin, direction, weight, media,
-    count, wavelengths); ok False: absorbed."""
+def choose_branch(ev: SurfaceEvent, wl: Wavelengths, u: float):
+    """Which of the event's branches a photon takes (BRANCH_REFLECTED: mirror or Fresnel
+    reflection, same direction; BRANCH_TRANSMITTED; 0 absorbed), with the probability of its
+    factor averaged over the wavelengths carried; and that probability."""
+    if ev.sheet != 0:   # one branch: always taken, its factor in the weight (no variance)
+        return BRANCH_TRANSMITTED, 1.0
     nw = float(N_HERO)
     if wl.terminated != 0:
         nw = 1.0
@@ -236,16 +245,58 @@ def follow_event(ev: SurfaceEvent, w: wp.vec4, wl: Wavelengths, media: wp.vec4i,
     q_m = (p_mirror[0] + p_mirror[1] + p_mirror[2] + p_mirror[3]) / nw
     q_f = (p_fres[0] + p_fres[1] + p_fres[2] + p_fres[3]) / nw
     q_t = (p_trans[0] + p_trans[1] + p_trans[2] + p_trans[3]) / nw
-    if u < q_m + q_f:  # mirror or Fresnel reflection: same direction, same medium
-        return True, ev.r_o, ev.r_d, wp.cw_mul(w, p_mirror + p_fres) / (q_m + q_f), media, mc, wl
+    if u < q_m + q_f:
+        return BRANCH_REFLECTED, q_m + q_f
     if u < q_m + q_f + q_t:
-        wt = wp.cw_mul(w, p_trans) / q_t
+        return BRANCH_TRANSMITTED, q_t
+    return 0, 1.0
+
+
+@wp.func
+def follow_event(ev: SurfaceEvent, w: wp.vec4, wl: Wavelengths, media: wp.vec4i, mc: int,
+                 u: float):
+    """The branch :func:`choose_branch` picks; each wavelength's weight is corrected by its
+    own factor over the averaged probability, so every wavelength stays unbiased.
+    (which, probability, origin, direction, weight, media, count, wavelengths)."""
+    which, q = choose_branch(ev, wl, u)
+    if which == BRANCH_REFLECTED:  # mirror or Fresnel reflection: same medium
+        return which, q, ev.r_o, ev.r_d, wp.cw_mul(w, ev.w_mirror + ev.w_fresnel) / q, media, \
+            mc, wl
+    if which == BRANCH_TRANSMITTED:
+        wt = wp.cw_mul(w, ev.w_trans) / q
         wl_t = wl
         if ev.terminates != 0:
             wt = terminate_secondary(wt)
             wl_t = with_terminated(wl, 1)
-        return True, ev.t_o, ev.t_d, wt, ev.t_media, ev.t_count, wl_t
-    return False, ev.r_o, ev.r_d, w, media, mc, wl
+        return which, q, ev.t_o, ev.t_d, wt, ev.t_media, ev.t_count, wl_t
+    return which, q, ev.r_o, ev.r_d, w, media, mc, wl
+
+
+@wp.func
+def photon_stokes(sc: SceneK, ev: SurfaceEvent, material: int, which: int, q: float,
+                  d_in: wp.vec3, d_out: wp.vec3, S: wp.mat44, x: wp.vec3, wl: Wavelengths):
+    """A polarised photon's Stokes vectors (one row a wavelength) through the branch it took,
+    divided by the branch's probability; and their new frame."""
+    out = wp.mat44(0.0)
+    x_out = x
+    for i in range(N_HERO):
+        Si = wp.vec4(S[i, 0], S[i, 1], S[i, 2], S[i, 3])
+        lam = wl.lam[i]
+        if which == BRANCH_REFLECTED:
+            Sm, x_out = stokes_through(sc, ev, material, BRANCH_MIRROR, d_in, d_out, Si, x, i,
+                                       lam)
+            Sf, x_out = stokes_through(sc, ev, material, BRANCH_FRESNEL, d_in, d_out, Si, x, i,
+                                       lam)
+            Si = Sm + Sf
+        else:
+            Si, x_out = stokes_through(sc, ev, material, BRANCH_TRANS, d_in, d_out, Si, x, i,
+                                       lam)
+        Si = Si / q
+        if which == BRANCH_TRANSMITTED and ev.terminates != 0:
+            Si = Si * float(N_HERO) * float(i == 0)
+        for j in range(4):
+            out[i, j] = Si[j]
+    return out, x_out
 
 
 @wp.func
@@ -260,13 +311,18 @@ def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o
     media = wp.vec4i(-1, -1, -1, -1)  # photons start in the vacuum around everything
     mc = int(0)
     rays = int(0)
+    S = unpolarised_rows(w0)          # polarised mode: the sources emit unpolarised light
+    x = frame_for(d0, wp.vec3(0.0, 1.0, 0.0))
     for depth in range(sc.max_depth + 1):
         hit = intersect_scene(sc, o, d, 1.0e30)
         rays += 1
         if hit.found == 0 or hit.light >= 0:
             return rays
         cur = medium_top(media, mc)
-        w = wp.cw_mul(w, absorption4(sc, cur, lam, hit.t))
+        att = absorption4(sc, cur, lam, hit.t)
+        w = wp.cw_mul(w, att)
+        if sc.polarised != 0:
+            S = scale_rows(S, att)
         m = sc.materials[hit.material]
         # The branch factors of the surface event (thr = 1 on the wavelengths still carried)
         # are the probabilities of its events, one chosen by their mean over λ.
@@ -276,16 +332,22 @@ def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o
         ev = surface_event(sc, hit, d, media, mc, wl, unit, sc.seed, k, PHOTON_SAMPLE, depth,
                            1)
         if (m.kd > 0.0 or m.ks > 0.0 or m.retro > 0.0) and (mode == PHOTONS_ALL or depth > 0):
-            rays += deposit(sc, cam, film, m, hit.p, ev.ng, ev.ns, -d, hit.uv, lam, w)
-        ok, o, d, w, media, mc, wl = follow_event(ev, w, wl, media, mc,
-                                                  rand01(sc.seed, k, PHOTON_BOUNCE + depth, 0))
-        if not ok:
+            rays += deposit(sc, cam, film, m, hit.p, hit.err, ev.ng, ev.ns, -d, hit.uv, lam, w)
+        d_in = d
+        which, q, o, d, w, media, mc, wl_next = follow_event(
+            ev, w, wl, media, mc, rand01(sc.seed, k, PHOTON_BOUNCE + depth, 0))
+        if which == 0:
             return rays  # absorbed, or ended at a diffuse surface (diffuse lit only by lights)
+        if sc.polarised != 0:
+            S, x = photon_stokes(sc, ev, hit.material, which, q, d_in, d, S, x, wl)
+            w = weights_of(S)
+        wl = wl_next
         if depth >= 3:
-            q = wp.clamp(max4(w) / wp.max(w_start, 1.0e-30), 0.05, 1.0)
-            if rand01(sc.seed, k, PHOTON_BOUNCE + depth, 1) >= q:
+            q_rr = wp.clamp(max4(w) / wp.max(w_start, 1.0e-30), 0.05, 1.0)
+            if rand01(sc.seed, k, PHOTON_BOUNCE + depth, 1) >= q_rr:
                 return rays
-            w = w / q
+            w = w / q_rr
+            S = S * (1.0 / q_rr)
     return rays
 
 
@@ -301,7 +363,7 @@ def trace_photons(sc: SceneK, cam: CameraK, first: int, n_total: int, mode: int,
     L = sc.lights[li]
     o, d, g = emit_photon(L, rand01(sc.seed, k, PHOTON_EMIT, 1),
                           rand01(sc.seed, k, PHOTON_EMIT, 2), rand01(sc.seed, k, PHOTON_EMIT, 3),
-                          rand01(sc.seed, k, PHOTON_EMIT, 4))
+                          rand01(sc.seed, k, PHOTON_EMIT, 4), sc.unit_roundoff)
     wl = sample_photon_wavelengths(sc, li, (float(k % 65536)
                                             + rand01(sc.seed, k, PHOTON_EMIT, 5)) / 65536.0)
     S = spectrum4(sc.spectra, L.spectrum, wl.lam)

@@ -63,9 +63,10 @@ def fresnel_conductor(cos_i: float, eta: float, k: float) -> float:
 
 
 @wp.func
-def ior_at(kind: int, a: wp.vec3, b: wp.vec3, lam_nm: float) -> float:
+def ior_at(kind: int, a: wp.vec3, b: wp.vec3, c: wp.vec3, e: wp.vec3, lam_nm: float) -> float:
     """n(λ): constant (a.x), Cauchy A + B/λ² + C/λ⁴ (a = A, B µm², C µm⁴) or Sellmeier
-    n² = 1 + Σ B_i λ²/(λ² − C_i) (a = B, b = C in µm²); λ in µm inside."""
+    n² = 1 + Σ B_i λ²/(λ² − C_i) with up to six terms (a, c = B1-3, B4-6; b, e = C1-3,
+    C4-6 in µm²; a null term has B = 0 and adds exactly nothing); λ in µm inside."""
     if kind == IOR_CONSTANT:
         return a[0]
     l = lam_nm * 1.0e-3
@@ -73,6 +74,8 @@ def ior_at(kind: int, a: wp.vec3, b: wp.vec3, lam_nm: float) -> float:
     if kind == IOR_CAUCHY:
         return a[0] + a[1] / l2 + a[2] / (l2 * l2)
     n2 = 1.0 + a[0] * l2 / (l2 - b[0]) + a[1] * l2 / (l2 - b[1]) + a[2] * l2 / (l2 - b[2])
+    if c[0] != 0.0 or c[1] != 0.0 or c[2] != 0.0:
+        n2 = n2 + c[0] * l2 / (l2 - e[0]) + c[1] * l2 / (l2 - e[1]) + c[2] * l2 / (l2 - e[2])
     return wp.sqrt(wp.max(n2, 1.0))
 
 

@@ -33,10 +33,10 @@ def probe_fresnel(cos_i: wp.array(dtype=float), eta: wp.array(dtype=float),
 
 
 @wp.kernel
-def probe_ior(kind: int, a: wp.vec3, b: wp.vec3, lam: wp.array(dtype=float),
-              n: wp.array(dtype=float)):
+def probe_ior(kind: int, a: wp.vec3, b: wp.vec3, c: wp.vec3, e: wp.vec3,
+              lam: wp.array(dtype=float), n: wp.array(dtype=float)):
     i = wp.tid()
-    n[i] = ior_at(kind, a, b, lam[i])
+    n[i] = ior_at(kind, a, b, c, e, lam[i])
 
 
 @wp.kernel
@@ -108,9 +108,9 @@ def probe_follow_event(ev: wp.array(dtype=SurfaceEvent), lam: wp.vec4, u: wp.arr
     """The light tracer's choice among the event's branches for each u (unit weight)."""
     j = wp.tid()
     wl = make_wavelengths(lam, wp.vec4(1.0))
-    ok, o, dd, w, media, mc, wl2 = follow_event(ev[0], wp.vec4(1.0), wl,
-                                                wp.vec4i(-1, -1, -1, -1), 0, u[j])
-    alive[j] = int(ok)
+    which, q, o, dd, w, media, mc, wl2 = follow_event(ev[0], wp.vec4(1.0), wl,
+                                                      wp.vec4i(-1, -1, -1, -1), 0, u[j])
+    alive[j] = int(which != 0)
     w_out[j] = w
     d_out[j] = dd
     count_out[j] = mc

@@ -4,11 +4,13 @@ colour, indices of refraction of the media on both sides of an interface.
 
 import warp as wp
 
-from kernels.geometry import (MISS, SurfHit, hit_box, hit_lens, hit_plane, hit_prism,
-                              make_hit, no_hit, sphere_roots, sphere_uv)
+from kernels.geometry import (MISS, SurfHit, abs3, gamma, hit_box, hit_lens, hit_plane,
+                              hit_prism, make_hit, no_hit, refine_local, sphere_roots,
+                              sphere_uv)
 from kernels.optics import fresnel_conductor, ior_at
 from kernels.spectra import spectrum4, spectrum_at
-from kernels.codes import (FACE_CLOSED, FACE_SMOOTH, MAX_MEDIA, SHAPE_BOX, SHAPE_LENS,
+from kernels.codes import (FACE_CLOSED, FACE_SMOOTH, MAX_MEDIA, SHAPE_BOX, SHAPE_HALFSPACE,
+                           SHAPE_LENS,
                            SHAPE_PLANE, SHAPE_PRISM, SHAPE_SPHERE, TEX_CHECKER, TEX_IMAGE)
 from kernels.structs import MaterialK, SceneK, ShapeK
 
@@ -26,6 +28,7 @@ class Hit:
     material: int
     closed: int
     light: int
+    err: wp.vec3         # bound on |p − the true hit point| per axis (world units)
 
 
 @wp.func
@@ -50,7 +53,7 @@ def intersect_shape(s: ShapeK, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float)
         t = sphere_t(s, o, d, tmin, tmax)
         if t < 0.0:
             return no_hit()
-        return make_hit(t, wp.normalize(o + t * d - s.center), wp.vec2(0.0, 0.0))
+        return make_hit(t, wp.normalize(o + t * d - s.center), wp.vec2(0.0, 0.0), 0)
     rt = wp.transpose(s.rot)
     inv = 1.0 / s.scale
     ol = rt * (o - s.center) * inv
@@ -58,7 +61,7 @@ def intersect_shape(s: ShapeK, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float)
     lmin = tmin * inv
     lmax = tmax * inv
     h = no_hit()
-    if s.kind == SHAPE_PLANE:
+    if s.kind == SHAPE_PLANE or s.kind == SHAPE_HALFSPACE:
         h = hit_plane(ol, dl, s.a[0], s.a[1], s.a[2], lmin, lmax)
     elif s.kind == SHAPE_BOX:
         h = hit_box(ol, dl, s.a, lmin, lmax)
@@ -70,6 +73,38 @@ def intersect_shape(s: ShapeK, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float)
         h.t = h.t * s.scale
         h.n = wp.normalize(s.rot * h.n)
     return h
+
+
+@wp.func
+def refined_point(s: ShapeK, o: wp.vec3, d: wp.vec3, h: SurfHit, u: float):
+    """The hit point of ``h`` on shape ``s`` put back onto its surface, the outward normal
+    there, and the bound on the point's error (pbrt-v4's error bounds, §6.8): in the shape's
+    own frame a few roundings of the local coordinates, plus the transform to the world."""
+    if s.kind == SHAPE_SPHERE:
+        r = s.a[0] * s.scale
+        q = o + h.t * d - s.center
+        q = q * (r / wp.length(q))
+        return s.center + q, q / r, gamma(6.0, u) * abs3(q) + gamma(1.0, u) * abs3(s.center)
+    inv = 1.0 / s.scale
+    ol = wp.transpose(s.rot) * (o - s.center) * inv
+    dl = wp.transpose(s.rot) * d
+    pl, nl, mag = refine_local(s.kind, h.face, s.a, s.b, ol + (h.t * inv) * dl)
+    pw = s.rot * (pl * s.scale)
+    # local error, carried through the rotation (|R|·e ≤ ‖e‖₁ per axis), plus the rounding
+    # of the rotation and of adding the centre
+    e = (gamma(6.0, u) * (mag[0] + mag[1] + mag[2]) + gamma(3.0, u) * (
+        wp.abs(pl[0]) + wp.abs(pl[1]) + wp.abs(pl[2]))) * s.scale
+    err = wp.vec3(e) + gamma(1.0, u) * (abs3(s.center) + abs3(pw))
+    return s.center + pw, wp.normalize(s.rot * nl), err
+
+
+@wp.func
+def spawn_point(p: wp.vec3, err: wp.vec3, n: wp.vec3) -> wp.vec3:
+    """A ray origin off the surface on the side ``n`` points to: moved along n past the hit
+    point's error bound (twice the bound's projection on n, which also covers the rounding
+    of the addition; pbrt-v4's OffsetRayOrigin without the ulp nudges Warp cannot make)."""
+    dist = wp.max(wp.dot(abs3(n), err), 1.0e-30)
+    return p + n * (2.0 * dist)
 
 
 @wp.func
@@ -98,7 +133,12 @@ def mesh_hit(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float, best: Hit) -> Hit:
     w = 1.0 - u - v
     h.found = 1
     h.t = t
-    h.p = o + t * d
+    p0 = sc.mesh_pts[i0]
+    p1 = sc.mesh_pts[i1]
+    p2 = sc.mesh_pts[i2]
+    # the point from the barycentrics, and its error (pbrt-v4 §6.8.6: γ7 of the terms)
+    h.p = u * p0 + v * p1 + w * p2
+    h.err = gamma(7.0, sc.unit_roundoff) * (abs3(u * p0) + abs3(v * p1) + abs3(w * p2))
     h.ng = wp.normalize(wp.vec3(q.normal))
     h.ns = h.ng
     if (sc.face_flags[f] & FACE_SMOOTH) != 0:
@@ -130,18 +170,19 @@ def intersect_scene(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float) -> Hit:
     if best.found == 0 and best_i >= 0:
         s = sc.shapes[best_i]
         h = intersect_shape(s, o, d, 0.0, 1.0e30)
+        p, n, err = refined_point(s, o, d, h, sc.unit_roundoff)
         best.found = 1
         best.t = h.t
-        best.ng = h.n
-        best.ns = h.n
+        best.p = p
+        best.err = err
+        best.ng = n
+        best.ns = n
         best.uv = h.uv
         if s.kind == SHAPE_SPHERE and s.textured != 0:
             best.uv = sphere_uv(wp.transpose(s.rot) * (o + h.t * d - s.center))
         best.material = s.material
         best.closed = s.closed
         best.light = s.light
-    if best.found != 0:
-        best.p = o + best.t * d
     return best
 
 
@@ -156,13 +197,6 @@ def occluded(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float) -> bool:
     if sc.has_mesh != 0:
         return wp.mesh_query_ray_anyhit(sc.mesh, wp.vec3f(o), wp.vec3f(d), wp.float32(tmax))
     return False
-
-
-@wp.func
-def offset_point(p: wp.vec3, n: wp.vec3, eps: float) -> wp.vec3:
-    """Move p off the surface along n (on the side n points to), scaled with |p|."""
-    m = wp.max(wp.max(wp.abs(p[0]), wp.abs(p[1])), wp.abs(p[2]))
-    return p + n * (eps * (1.0 + m))
 
 
 @wp.func
@@ -189,7 +223,7 @@ def shadow_transmittance(sc: SceneK, o: wp.vec3, d: wp.vec3, dist: float) -> flo
         side = h.ng  # continue on the far side of the surface
         if wp.dot(d, h.ng) < 0.0:
             side = -h.ng
-        start = offset_point(h.p, side, sc.ray_eps)
+        start = spawn_point(h.p, h.err, side)
         remaining = remaining - h.t
         if T < sc.min_contrib:
             return 0.0
@@ -250,11 +284,11 @@ def material_ior4(sc: SceneK, mat: int, lam: wp.vec4) -> wp.vec4:
         return wp.vec4(1.0)
     m = sc.materials[mat]
     if sc.dispersion == 0:
-        return wp.vec4(ior_at(m.ior_kind, m.ior_a, m.ior_b, 587.5618))
-    return wp.vec4(ior_at(m.ior_kind, m.ior_a, m.ior_b, lam[0]),
-                   ior_at(m.ior_kind, m.ior_a, m.ior_b, lam[1]),
-                   ior_at(m.ior_kind, m.ior_a, m.ior_b, lam[2]),
-                   ior_at(m.ior_kind, m.ior_a, m.ior_b, lam[3]))
+        return wp.vec4(ior_at(m.ior_kind, m.ior_a, m.ior_b, m.ior_c, m.ior_d, 587.5618))
+    return wp.vec4(ior_at(m.ior_kind, m.ior_a, m.ior_b, m.ior_c, m.ior_d, lam[0]),
+                   ior_at(m.ior_kind, m.ior_a, m.ior_b, m.ior_c, m.ior_d, lam[1]),
+                   ior_at(m.ior_kind, m.ior_a, m.ior_b, m.ior_c, m.ior_d, lam[2]),
+                   ior_at(m.ior_kind, m.ior_a, m.ior_b, m.ior_c, m.ior_d, lam[3]))
 
 
 @wp.func

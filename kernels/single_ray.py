@@ -29,8 +29,10 @@ doi:10.1145/358876.358882.
 
 import warp as wp
 
-from kernels.codes import EVENT_ABSORB, EVENT_ESCAPE, EVENT_REFLECT, EVENT_SPLIT
+from kernels.codes import EVENT_ABSORB, EVENT_ESCAPE, EVENT_REFLECT, EVENT_SPLIT, EVENT_TIR
 from kernels.interface import SurfaceEvent, surface_event
+from kernels.polarisation import frame_for
+from kernels.polarised import BRANCH_FRESNEL, BRANCH_MIRROR, BRANCH_TRANS, stokes_through
 from kernels.scene_query import absorption4, intersect_scene, material_ior4, medium_top
 from kernels.spectra import single_wavelength
 from kernels.structs import SceneK
@@ -51,7 +53,9 @@ class PathEvent:
     n_i: float           # index on the incident side at λ
     n_t: float           # index on the far side at λ (= n_i for an open surface)
     fresnel: float       # R at the interface (1 under TIR, 0 without a Fresnel split)
-    weight: float        # throughput of the outgoing ray, absorption included
+    weight: float        # throughput of the outgoing ray (unpolarised Fresnel), absorption in
+    stokes: wp.vec4      # Stokes vector of the outgoing light, followed through every event
+    frame: wp.vec3       # its frame: x ⟂ the outgoing direction (kernels.polarisation)
 
 
 @wp.struct
@@ -64,12 +68,16 @@ class PathRay:
     depth: int
     parent: int
     splits: int          # glass splits taken so far (indexes the choices)
+    stokes: wp.vec4
+    frame: wp.vec3
 
 
 @wp.func
 def path_ray(o: wp.vec3, d: wp.vec3, w: float, media: wp.vec4i, count: int, depth: int,
-             parent: int, splits: int) -> PathRay:
+             parent: int, splits: int, stokes: wp.vec4, frame: wp.vec3) -> PathRay:
     r = PathRay()
+    r.stokes = stokes
+    r.frame = frame
     r.o = o
     r.d = d
     r.w = w
@@ -84,8 +92,10 @@ def path_ray(o: wp.vec3, d: wp.vec3, w: float, media: wp.vec4i, count: int, dept
 @wp.func
 def path_event(kind: int, ray: PathRay, material: int, p: wp.vec3, d_out: wp.vec3,
                normal: wp.vec3, n_i: float, n_t: float, fresnel: float,
-               weight: float) -> PathEvent:
+               weight: float, stokes: wp.vec4, frame: wp.vec3) -> PathEvent:
     e = PathEvent()
+    e.stokes = stokes
+    e.frame = frame
     e.kind = kind
     e.parent = ray.parent
     e.depth = ray.depth
@@ -136,27 +146,75 @@ def push_split(events: wp.array2d(dtype=PathEvent), r: int, stack: wp.array(dtyp
         elif wanted:
             child.parent = ne
             events[r, ne] = path_event(b, ray, material, p, child.d, ev.ns, ev.n_i[0],
-                                       ev.n_t[0], ev.fresnel[0], child.w)
+                                       ev.n_t[0], ev.fresnel[0], child.w, child.stokes,
+                                       child.frame)
             ne += 1  # kind b: the branch (EVENT_REFLECT 0, EVENT_REFRACT 1)
             stack[n] = child
             n += 1
     return n, ne, cut
 
 
+@wp.func
+def push_single(events: wp.array2d(dtype=PathEvent), r: int, stack: wp.array(dtype=PathRay),
+                n: int, ne: int, cut: int, ray: PathRay, material: int, p: wp.vec3,
+                ev: SurfaceEvent, refl: PathRay, w: float, S: wp.vec4):
+    """Record an absorption, a mirror reflection or a TIR (no choice to make) and follow its
+    one outgoing ray; (stack size, event count, cut)."""
+    out = refl
+    d_out = out.d
+    out.w = out.w + ev.w_trans[0]  # TIR without a Fresnel split turns Kt back
+    if ev.kind == EVENT_ABSORB:
+        d_out = wp.vec3(0.0)
+        out.w = w
+        out.stokes = S
+    events[r, ne] = path_event(ev.kind, ray, material, p, d_out, ev.ns, ev.n_i[0], ev.n_t[0],
+                               ev.fresnel[0], out.w, out.stokes, out.frame)
+    ne += 1
+    if ev.kind != EVENT_ABSORB:
+        if n < PATH_STACK:
+            stack[n] = out
+            n += 1
+        else:
+            cut = 1
+    return n, ne, cut
+
+
+@wp.func
+def reflected_stokes(sc: SceneK, ev: SurfaceEvent, material: int, ray: PathRay, S: wp.vec4,
+                     lam: float):
+    """The Stokes vector of the light leaving along the mirror direction: the mirror and
+    Fresnel branches (and, under TIR without a Fresnel split, the turned-back Kt share),
+    all in the same s frame; and that frame."""
+    S_m, x = stokes_through(sc, ev, material, BRANCH_MIRROR, ray.d, ev.r_d, S, ray.frame, 0,
+                            lam)
+    S_f, x = stokes_through(sc, ev, material, BRANCH_FRESNEL, ray.d, ev.r_d, S, ray.frame, 0,
+                            lam)
+    out = S_m + S_f
+    if ev.kind == EVENT_TIR:
+        S_t, x = stokes_through(sc, ev, material, BRANCH_TRANS, ray.d, ev.r_d, S, ray.frame,
+                                0, lam)
+        out = out + S_t
+    return out, x
+
+
 @wp.kernel
 def trace_path_events(sc: SceneK, origins: wp.array(dtype=wp.vec3),
                       dirs: wp.array(dtype=wp.vec3), lam_nm: wp.array(dtype=float),
                       media0: wp.array(dtype=wp.vec4i), count0: wp.array(dtype=int),
+                      stokes0: wp.array(dtype=wp.vec4), frame0: wp.array(dtype=wp.vec3),
                       choices: wp.array(dtype=int), n_choices: int, default_branch: int,
                       tree: int, min_weight: float, events: wp.array2d(dtype=PathEvent),
                       counts: wp.array(dtype=int), truncated: wp.array(dtype=int)):
-    """The events of ray ``r`` (a thread a ray), at most ``events.shape[1]`` of them."""
+    """The events of ray ``r`` (a thread a ray), at most ``events.shape[1]`` of them; the
+    light starts with Stokes vector ``stokes0[r]`` in frame ``frame0[r]``."""
     r = wp.tid()
     cap = events.shape[1]
     wl = single_wavelength(lam_nm[r])
     lam = wl.lam
+    d0 = wp.normalize(dirs[r])
     stack = wp.zeros(shape=PATH_STACK, dtype=PathRay)
-    stack[0] = path_ray(origins[r], wp.normalize(dirs[r]), 1.0, media0[r], count0[r], 0, -1, 0)
+    stack[0] = path_ray(origins[r], d0, 1.0, media0[r], count0[r], 0, -1, 0, stokes0[r],
+                        frame_for(d0, frame0[r]))
     n = int(1)
     ne = int(0)
     cut = int(0)
@@ -167,33 +225,26 @@ def trace_path_events(sc: SceneK, origins: wp.array(dtype=wp.vec3),
         if hit.found == 0:
             n_i = material_ior4(sc, medium_top(ray.media, ray.count), lam)[0]
             events[r, ne] = path_event(EVENT_ESCAPE, ray, -1, ray.o, ray.d, wp.vec3(0.0),
-                                       n_i, n_i, 0.0, ray.w)
+                                       n_i, n_i, 0.0, ray.w, ray.stokes, ray.frame)
             ne += 1
             continue
-        w = ray.w * absorption4(sc, medium_top(ray.media, ray.count), lam, hit.t)[0]
+        att = absorption4(sc, medium_top(ray.media, ray.count), lam, hit.t)[0]
+        w = ray.w * att
+        S = ray.stokes * att
         ev = surface_event(sc, hit, ray.d, ray.media, ray.count, wl, wp.vec4(w), 0, r, 0,
                            ray.depth, 0)
+        S_r, x_r = reflected_stokes(sc, ev, hit.material, ray, S, lam[0])
         refl = path_ray(ev.r_o, ev.r_d, ev.w_mirror[0] + ev.w_fresnel[0], ray.media, ray.count,
-                        ray.depth + 1, ne, ray.splits)
+                        ray.depth + 1, ne, ray.splits, S_r, x_r)
         if ev.kind != EVENT_SPLIT:  # absorb, mirror or TIR: one outgoing ray at most
-            d_out = refl.d
-            w_out = refl.w + ev.w_trans[0]  # TIR without a Fresnel split turns Kt back
-            if ev.kind == EVENT_ABSORB:
-                d_out = wp.vec3(0.0)
-                w_out = w
-            events[r, ne] = path_event(ev.kind, ray, hit.material, hit.p, d_out, ev.ns,
-                                       ev.n_i[0], ev.n_t[0], ev.fresnel[0], w_out)
-            ne += 1
-            refl.w = w_out
-            if ev.kind != EVENT_ABSORB and n < PATH_STACK:
-                stack[n] = refl
-                n += 1
-            elif ev.kind != EVENT_ABSORB:
-                cut = 1
+            n, ne, cut = push_single(events, r, stack, n, ne, cut, ray, hit.material, hit.p,
+                                     ev, refl, w, S)
             continue
         refl.splits = ray.splits + 1
+        S_t, x_t = stokes_through(sc, ev, hit.material, BRANCH_TRANS, ray.d, ev.t_d, S,
+                                  ray.frame, 0, lam[0])
         refr = path_ray(ev.t_o, ev.t_d, ev.w_trans[0], ev.t_media, ev.t_count, ray.depth + 1,
-                        ne, ray.splits + 1)
+                        ne, ray.splits + 1, S_t, x_t)
         choice = split_choice(choices, n_choices, ray.splits, default_branch)
         n, ne, cut = push_split(events, r, stack, n, ne, cut, ray, hit.material, hit.p, ev,
                                 refl, refr, choice, tree, min_weight)

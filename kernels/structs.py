@@ -23,8 +23,10 @@ class MaterialK:
     emit: int            # emission spectrum row, −1 = none
     emit_scale: float
     ior_kind: int        # IOR_*
-    ior_a: wp.vec3
-    ior_b: wp.vec3
+    ior_a: wp.vec3       # constant n; Cauchy A, B, C; Sellmeier B1-3
+    ior_b: wp.vec3       # Sellmeier C1-3 (µm²)
+    ior_c: wp.vec3       # Sellmeier B4-6
+    ior_d: wp.vec3       # Sellmeier C4-6 (µm²)
     fresnel: int
     cond_n: int          # conductor n(λ) and k(λ) rows, −1 = not a conductor
     cond_k: int
@@ -38,6 +40,8 @@ class MaterialK:
     tex_image: int
     tex_su: float
     tex_sv: float
+    polariser: int       # 1: a linear polariser sheet, axis pol_axis (world)
+    pol_axis: wp.vec3
 
 
 @wp.struct
@@ -85,6 +89,8 @@ class CameraK:
     width: int
     height: int
     filter: int          # FILTER_*
+    polariser: int       # 1: an ideal linear polariser in front of the lens, axis pol_axis
+    pol_axis: wp.vec3
 
 
 @wp.struct
@@ -102,6 +108,7 @@ class SceneK:
     mesh_vn: wp.array(dtype=wp.vec3)
     mesh_uv: wp.array(dtype=wp.vec2)
     mesh_idx: wp.array(dtype=int)
+    mesh_pts: wp.array(dtype=wp.vec3)  # the vertices, for hit points from barycentrics
     face_mat: wp.array(dtype=int)
     face_flags: wp.array(dtype=int)   # FACE_SMOOTH | FACE_CLOSED
     tex_rgb: wp.array(dtype=wp.vec3)  # all image texels, linear sRGB
@@ -123,8 +130,9 @@ class SceneK:
     bg_spec: int
     bg_scale: float
     bg_image: int
-    ray_eps: float
+    unit_roundoff: float               # u of the working precision: 2^-24, or 2^-53
     seed: int
+    polarised: int                     # 1: follow Stokes vectors (light, Whitted)
     cam_media: wp.vec4i               # media around the camera, outermost first
     cam_media_count: int
     # Forward tracing: per-light wavelength CDFs (rows of 471 values over 1 nm bins) and the

@@ -17,14 +17,18 @@ weight multiplied by 4 (pbrt-v4's TerminateSecondary); reflected branches keep a
 import warp as wp
 
 from kernels.camera import camera_ray, filter_offset
-from kernels.codes import BG_CONSTANT, BG_IMAGE, CAMERA_THIN_LENS, LIGHT_RECT, LIGHT_SPHERE
+from kernels.codes import (BG_CONSTANT, BG_IMAGE, CAMERA_THIN_LENS, LIGHT_RECT, LIGHT_SPHERE,
+                           N_HERO)
 from kernels.interface import SurfaceEvent, surface_event
+from kernels.polarisation import frame_for
+from kernels.polarised import (BRANCH_TRANS, rows_through, scale_rows, unpolarised_rows,
+                               weights_of)
 from kernels.lights import light_samples, sample_light
 from kernels.rng import (CAMERA_LENS_U, CAMERA_LENS_V, CAMERA_WAVELENGTH, PIXEL_ROT_LAMBDA,
                          PIXEL_ROT_X, PIXEL_ROT_Y, PIXEL_SLOT, R2_A1, R2_A2, STREAM_LIGHT,
                          event_rand, hash4, lattice1, light_index, rand01, stratified1)
 from kernels.scene_query import (Hit, absorption4, image_rgb, incident_normals, intersect_scene,
-                                 max4, medium_top, offset_point, rgb_spectrum,
+                                 max4, medium_top, rgb_spectrum, spawn_point,
                                  shadow_transmittance, surface_colour)
 from kernels.shading import reflection_model, retro_cos_p
 from kernels.spectra import (Wavelengths, radiance_to_xyz, sample_visible, spectrum4,
@@ -53,7 +57,7 @@ def background(sc: SceneK, d: wp.vec3, lam: wp.vec4) -> wp.vec4:
 
 
 @wp.func
-def local_shading(sc: SceneK, m: MaterialK, p: wp.vec3, ng: wp.vec3, ns: wp.vec3,
+def local_shading(sc: SceneK, m: MaterialK, p: wp.vec3, err: wp.vec3, ng: wp.vec3, ns: wp.vec3,
                   v: wp.vec3, C: wp.vec4, lam: wp.vec4, eye_dist: float, pixel: int,
                   sample: int, branch: int):
     """Ambient + direct light, eq. (4)/(5) per light with shadow rays; (I(λ), rays cast)."""
@@ -63,7 +67,7 @@ def local_shading(sc: SceneK, m: MaterialK, p: wp.vec3, ng: wp.vec3, ns: wp.vec3
         L += wp.cw_mul(C, spectrum4(sc.spectra, sc.ambient_spec, lam)) * (sc.ambient * m.ka)
     if m.kd <= 0.0 and m.ks <= 0.0 and m.retro <= 0.0:
         return L, rays
-    origin = offset_point(p, ng, sc.ray_eps)
+    origin = spawn_point(p, err, ng)
     for li in range(sc.n_lights):
         light = sc.lights[li]
         for k in range(light_samples(light)):
@@ -119,7 +123,8 @@ def hit_radiance(sc: SceneK, hit: Hit, d: wp.vec3, lam: wp.vec4, plen: float, pi
         Le = spectrum4(sc.spectra, m.emit, lam)
         scale = m.emit_scale
     C = surface_colour(sc, m, hit.uv, lam)
-    Ll, rays = local_shading(sc, m, hit.p, ng, ns, -d, C, lam, plen, pixel, sample, branch)
+    Ll, rays = local_shading(sc, m, hit.p, hit.err, ng, ns, -d, C, lam, plen, pixel, sample,
+                             branch)
     return Le, scale, Ll, rays
 
 
@@ -144,58 +149,111 @@ def push_event(n: int, so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3),
 
 
 @wp.func
+def push_polarised(n: int, so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3),
+                   st: wp.array(dtype=wp.vec4), smed: wp.array(dtype=wp.vec4i),
+                   sint: wp.array(dtype=wp.vec3i), slen: wp.array(dtype=float),
+                   srow: wp.array(dtype=wp.mat44), sx: wp.array(dtype=wp.vec3),
+                   sc: SceneK, ev: SurfaceEvent, material: int, d: wp.vec3, row: wp.mat44,
+                   x: wp.vec3, wl: Wavelengths, media: wp.vec4i, state: wp.vec3i,
+                   plen: float) -> int:
+    """Polarised: each branch's measurement rows (one per wavelength) through its Mueller
+    matrix; a branch's throughput for unpolarised light is its rows' first column."""
+    for b in range(3):
+        o = ev.r_o
+        dn = ev.r_d
+        med = media
+        st_b = state
+        if b == BRANCH_TRANS:
+            o = ev.t_o
+            dn = ev.t_d
+            med = ev.t_media
+            st_b = wp.vec3i(state[0], ev.t_count, state[2])
+        rows, xb = rows_through(sc, ev, material, b, d, dn, row, x, wl)
+        if b == BRANCH_TRANS and ev.terminates != 0:
+            rows = wp.diag(wp.vec4(float(N_HERO), 0.0, 0.0, 0.0)) * rows
+            st_b = wp.vec3i(st_b[0], st_b[1], 1)
+        m = push_branch(n, so, sd, st, smed, sint, slen, o, dn, weights_of(rows), med, st_b,
+                        plen, sc.min_contrib)
+        if m > n:
+            srow[n] = rows
+            sx[n] = xb
+        n = m
+    return n
+
+
+@wp.func
 def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, wl: Wavelengths, pixel: int,
-                  sample: int, so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3),
+                  sample: int, cam_row: wp.mat44, cam_x: wp.vec3,
+                  so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3),
                   st: wp.array(dtype=wp.vec4), smed: wp.array(dtype=wp.vec4i),
-                  sint: wp.array(dtype=wp.vec3i), slen: wp.array(dtype=float)):
+                  sint: wp.array(dtype=wp.vec3i), slen: wp.array(dtype=float),
+                  srow: wp.array(dtype=wp.mat44), sx: wp.array(dtype=wp.vec3)):
     """Radiance along one camera ray at four wavelengths, and the number of rays cast.
 
     The branch stack (origin, direction, throughput, media, (depth, media count, hero only),
-    path length from the eye for eq. (5)) is a set of local arrays the caller allocates once
-    per thread: zeroing them for every sample would cost more than the rays. What a surface
-    does is :func:`kernels.interface.surface_event`; this loop adds the local terms of
-    eq. (11) and pushes the branches it returns (mirror, Fresnel reflection, transmission).
+    path length from the eye for eq. (5); polarised: the measurement rows and their frame)
+    is a set of local arrays the caller allocates once per thread: zeroing them for every
+    sample would cost more than the rays. What a surface does is
+    :func:`kernels.interface.surface_event`; this loop adds the local terms of eq. (11) and
+    pushes the branches it returns (mirror, Fresnel reflection, transmission).
     """
     lam = wl.lam
     so[0] = o0
     sd[0] = d0
-    st[0] = wp.vec4(1.0)
+    st[0] = weights_of(cam_row)
     smed[0] = sc.cam_media
     sint[0] = wp.vec3i(0, sc.cam_media_count, 0)
+    srow[0] = cam_row
+    sx[0] = cam_x
     n = int(1)
     L = wp.vec4(0.0)
     rays = int(0)
     branch = int(0)
     while n > 0:
         n -= 1
-        o = so[n]
         d = sd[n]
         thr = st[n]
         media = smed[n]
-        depth = sint[n][0]
-        mc = sint[n][1]
-        single = sint[n][2]
+        state = sint[n]
         branch += 1
-        hit = intersect_scene(sc, o, d, 1.0e30)
+        hit = intersect_scene(sc, so[n], d, 1.0e30)
         rays += 1
-        cur = medium_top(media, mc)
+        cur = medium_top(media, state[1])
         if hit.found == 0:
             if cur < 0 or sc.materials[cur].absorb < 0:
                 L += wp.cw_mul(thr, background(sc, d, lam))
             continue
-        thr = wp.cw_mul(thr, absorption4(sc, cur, lam, hit.t))
+        att = absorption4(sc, cur, lam, hit.t)
+        thr = wp.cw_mul(thr, att)
         plen = slen[n] + hit.t
         Le, scale, Ll, lr = hit_radiance(sc, hit, d, lam, plen, pixel, sample, branch)
         L += wp.cw_mul(thr, Le) * scale
         L += wp.cw_mul(thr, Ll)
         rays += lr
-        if depth >= sc.max_depth:
+        if state[0] >= sc.max_depth:
             continue
-        ev = surface_event(sc, hit, d, media, mc, with_terminated(wl, single), thr, sc.seed,
-                           pixel, sample, branch, 1)
-        state = wp.vec3i(depth + 1, mc, single)
-        n = push_event(n, so, sd, st, smed, sint, slen, ev, media, state, plen, sc.min_contrib)
+        ev = surface_event(sc, hit, d, media, state[1], with_terminated(wl, state[2]), thr,
+                           sc.seed, pixel, sample, branch, 1)
+        nxt = wp.vec3i(state[0] + 1, state[1], state[2])
+        if sc.polarised != 0:
+            n = push_polarised(n, so, sd, st, smed, sint, slen, srow, sx, sc, ev,
+                               hit.material, d, scale_rows(srow[n], att), sx[n], wl, media,
+                               nxt, plen)
+        else:
+            n = push_event(n, so, sd, st, smed, sint, slen, ev, media, nxt, plen,
+                           sc.min_contrib)
     return L, rays
+
+
+@wp.func
+def camera_rows(cam: CameraK, d: wp.vec3):
+    """What the camera measures of the light arriving along −d, one row per wavelength, in
+    the returned frame: its intensity, or through a linear polariser (I + Q)/2 along the
+    polariser's axis."""
+    if cam.polariser != 0:
+        r = wp.vec4(0.5, 0.5, 0.0, 0.0)
+        return wp.matrix_from_rows(r, r, r, r), frame_for(-d, cam.pol_axis)
+    return unpolarised_rows(wp.vec4(1.0)), frame_for(-d, cam.up)
 
 
 @wp.kernel
@@ -225,6 +283,8 @@ def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: 
     smed = wp.zeros(shape=STACK, dtype=wp.vec4i)
     sint = wp.zeros(shape=STACK, dtype=wp.vec3i)
     slen = wp.zeros(shape=STACK, dtype=float)
+    srow = wp.zeros(shape=STACK, dtype=wp.mat44)
+    sx = wp.zeros(shape=STACK, dtype=wp.vec3)
     for s in range(s0, s1):
         off = filter_offset(cam.filter, lattice1(s, rot1, R2_A1), lattice1(s, rot2, R2_A2))
         wl = sample_visible(stratified1(s, spp, rotl,
@@ -236,7 +296,9 @@ def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: 
             lens_v = rand01(sc.seed, pixel, s, CAMERA_LENS_V)
         o, d = camera_ray(cam, float(px) + 0.5 + off[0], float(py) + 0.5 + off[1], lens_u,
                           lens_v)
-        L, r = trace_whitted(sc, o, d, wl, pixel, s, so, sd, st, smed, sint, slen)
+        row, x = camera_rows(cam, d)
+        L, r = trace_whitted(sc, o, d, wl, pixel, s, row, x, so, sd, st, smed, sint, slen,
+                             srow, sx)
         acc += radiance_to_xyz(sc.cmf, wl, L, sc.cmf_norm)
         rays += r
     out_xyz[tid] = acc

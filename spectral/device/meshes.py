@@ -48,6 +48,7 @@ def pack_meshes(pk, sc, device: str, keep: list) -> int:
         sc.mesh_vn, sc.mesh_uv = dummy(wp.vec3, device), dummy(wp.vec2, device)
         sc.mesh_idx, sc.face_mat, sc.face_flags = (dummy(int, device), dummy(int, device),
                                                    dummy(int, device))
+        sc.mesh_pts = dummy(wp.vec3, device)
         return 0
     V = np.concatenate(verts).astype(np.float32)
     F = np.concatenate(faces).astype(np.int32).reshape(-1)
@@ -60,6 +61,7 @@ def pack_meshes(pk, sc, device: str, keep: list) -> int:
                           device=device)
     sc.mesh_uv = wp.array(np.concatenate(uvs).astype(np.float32), dtype=wp.vec2, device=device)
     sc.mesh_idx = idx
+    sc.mesh_pts = points
     sc.face_mat = wp.array(np.concatenate(fmat).astype(np.int32), dtype=int, device=device)
     sc.face_flags = wp.array(np.concatenate(fflags).astype(np.int32), dtype=int, device=device)
     return len(F) // 3

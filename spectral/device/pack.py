@@ -118,10 +118,10 @@ class _Packer:
         m.emit_scale = mat.emission_radiance
         model = mat.ior_model()
         params = model.params() if model.is_dispersive else (
-            float(C.IOR_CONSTANT), float(model.n(FRAUNHOFER_NM["d"])), 0, 0, 0, 0, 0)
-        m.ior_kind = int(params[0])
-        m.ior_a = _vec3(params[1:4])
-        m.ior_b = _vec3(params[4:7])
+            float(C.IOR_CONSTANT), float(model.n(FRAUNHOFER_NM["d"]))) + (0.0,) * 11
+        m.ior_kind = int(params[0])       # (code, B1..B6, C1..C6) for a Sellmeier glass
+        m.ior_a, m.ior_c = _vec3(params[1:4]), _vec3(params[4:7])
+        m.ior_b, m.ior_d = _vec3(params[7:10]), _vec3(params[10:13])
         m.fresnel = int(mat.fresnel)
         m.cond_n = m.cond_k = -1
         if mat.conductor is not None:
@@ -129,6 +129,10 @@ class _Packer:
             m.cond_n = self.spectra.add(n, ("cond_n", mat.conductor))
             m.cond_k = self.spectra.add(k, ("cond_k", mat.conductor))
         m.retro, m.retro_p, m.frost = mat.retro, mat.retro_p, mat.frost
+        m.polariser, m.pol_axis = 0, wp.vec3(0.0)
+        if mat.polariser_axis is not None:
+            axis = np.asarray(mat.polariser_axis, float)
+            m.polariser, m.pol_axis = 1, _vec3(axis / np.linalg.norm(axis))
         self._texture(m, mat.texture, name)
         self.materials.append(m)
         return len(self.materials) - 1
@@ -255,14 +259,21 @@ def _tables(pk: _Packer, sc, r) -> None:
         sc.bg_kind, sc.bg_image = C.BG_IMAGE, pk.image(bg.file, "render.background.file")
 
 
+def unit_roundoff() -> float:
+    """u of the kernels' working precision (2⁻²⁴; 2⁻⁵³ in the optics bench's float64 twin,
+    whose ``wp.vec3`` is ``wp.vec3d``): the scale of every hit point's error bound."""
+    return float(np.finfo(wp.dtype_to_numpy(wp.vec3._wp_scalar_type_)).eps) / 2.0
+
+
 def _settings(sc, r, seed) -> None:
     sc.max_depth, sc.min_contrib = r.max_depth, r.min_contribution
     sc.fresnel_split = int(r.fresnel_split)
     sc.shadow_transparent = int(r.shadows_through_transparent)
     sc.atten_mode = C.ATTENUATIONS[r.attenuation]
     sc.eq5_k, sc.dispersion = r.eq5_k, int(r.dispersion)
-    sc.ray_eps = 1.0e-5
+    sc.unit_roundoff = unit_roundoff()
     sc.seed = int(r.seed if seed is None else seed) & 0x7FFFFFFF
+    sc.polarised = int(r.polarisation)
 
 
 def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = None,
@@ -282,24 +293,25 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
     sc.cam_media, sc.cam_media_count = media_around(model, pk.object_materials, frame.eye)
     _tables(pk, sc, r)
     cdfs, pick = light_sampling_tables(pk.spectra.rows, lights, list(model.lights))
-    sc.light_cdf = wp.array(cdfs.astype(np.float32), dtype=float, device=device)
-    sc.light_pick = wp.array(pick.astype(np.float32), dtype=float, device=device)
+    sc.light_cdf = wp.array(cdfs, dtype=float, device=device)   # float64 in the twin
+    sc.light_pick = wp.array(pick, dtype=float, device=device)
     sc.shapes = wp.array(shapes or [K.ShapeK()], dtype=K.ShapeK, device=device)
     sc.n_shapes = len(shapes)
     sc.materials = wp.array(pk.materials or [K.MaterialK()], dtype=K.MaterialK, device=device)
     sc.lights = wp.array(lights or [K.LightK()], dtype=K.LightK, device=device)
     sc.n_lights = len(lights)
     sc.spectra = pk.spectra.array(device)
-    sc.cmf = wp.array(cmf_table().astype(np.float32), dtype=wp.vec3, device=device)
+    sc.cmf = wp.array(cmf_table(), dtype=wp.vec3, device=device)
     sc.cmf_norm = float(CMF_Y_INTEGRAL)  # ∫ȳ dλ: a flat unit spectrum has Y = 1
     sc.tex_rgb, sc.tex_info = image_tables(pk.images, device)
     _settings(sc, r, seed)
     power = float(sum(light_power(m) for m in model.lights))
-    return PackedScene(sc, camera_struct(frame, r.filter), width, height, device, keep, n_tri,
+    return PackedScene(sc, camera_struct(frame, r.filter, model.camera.polariser_axis), width,
+                       height, device, keep, n_tri,
                        pk.spectra, power, dict(pk.object_materials))
 
 
-def camera_struct(frame, filter_name: str = "gaussian") -> K.CameraK:
+def camera_struct(frame, filter_name: str = "gaussian", polariser_axis=None) -> K.CameraK:
     c = K.CameraK()
     c.kind = frame.kind
     c.eye, c.forward, c.right, c.up = (_vec3(frame.eye), _vec3(frame.forward),
@@ -308,4 +320,8 @@ def camera_struct(frame, filter_name: str = "gaussian") -> K.CameraK:
     c.aperture, c.focus = frame.aperture_radius_m, frame.focus_distance_m
     c.width, c.height = frame.width, frame.height
     c.filter = C.FILTERS[filter_name]
+    c.polariser, c.pol_axis = 0, wp.vec3(0.0)
+    if polariser_axis is not None:
+        axis = np.asarray(polariser_axis, float)
+        c.polariser, c.pol_axis = 1, _vec3(axis / np.linalg.norm(axis))
     return c

@@ -32,7 +32,7 @@ class SpectrumTableBuilder:
 
     def array(self, device) -> wp.array:
         table = np.stack(self.rows) if self.rows else np.zeros((1, S.N_WAVELENGTHS))
-        return wp.array(table.astype(np.float32), dtype=float, device=device)
+        return wp.array(table, dtype=float, device=device)   # float64 in the twin
 
 
 def light_power(light) -> float:
@@ -78,6 +78,6 @@ def image_tables(images: list[np.ndarray], device: str):
     for k, img in enumerate(images):
         info[k] = (img.shape[1], img.shape[0], off)
         off += img.shape[0] * img.shape[1]
-    texels = np.concatenate([i.reshape(-1, 3) for i in images]).astype(np.float32)
+    texels = np.concatenate([i.reshape(-1, 3) for i in images])
     return (wp.array(texels, dtype=wp.vec3, device=device),
             wp.array(info, dtype=wp.vec3i, device=device))

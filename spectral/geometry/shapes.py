@@ -230,8 +230,27 @@ class _Lens(ShapeType):
         return c.min(0), c.max(0)
 
 
+class _Halfspace(ShapeType):
+    """The side of a plane opposite its normal: a solid, so one flat interface between two
+    media (the optics bench's single refraction)."""
+
+    def pack(self, obj) -> PackedShape:
+        rot, _ = rotation_scale(obj.transform.matrix())
+        frame = frame_from_normal(rot @ np.asarray(obj.normal, float), None)
+        return PackedShape(C.SHAPE_HALFSPACE, _to_world(obj, obj.point), frame, 1.0,
+                           (0.0, 0.0, 0.0))
+
+    def contains(self, obj, point) -> float | None:
+        p = self.pack(obj)
+        inside = float((np.asarray(point, float) - p.center) @ p.rot[:, 1]) < 0.0
+        return math.inf if inside else None
+
+    def pivot(self, obj) -> np.ndarray:
+        return np.asarray(obj.point, float)
+
+
 SHAPES: dict[str, ShapeType] = {"sphere": _Sphere(), "plane": _Plane(), "box": _Box(),
-                                "prism": _Prism(), "lens": _Lens()}
+                                "prism": _Prism(), "lens": _Lens(), "halfspace": _Halfspace()}
 
 
 def shape_type(obj) -> ShapeType | None:

@@ -283,8 +283,8 @@ def check_prism(precision: str) -> list[CheckResult]:
 LENS = {"r1": 0.5, "r2": -0.5, "thickness": 0.06, "diameter": 0.3}
 
 
-def _lens_bfl_traced(tracer, lam: float, heights: np.ndarray) -> np.ndarray:
-    o = np.stack([0 * heights, heights, np.full_like(heights, -1.0)], 1)
+def _lens_bfl_traced(tracer, lam: float, heights: np.ndarray, lens: dict = LENS) -> np.ndarray:
+    o = np.stack([0 * heights, heights, np.full_like(heights, -16.0 * lens["thickness"])], 1)
     d = np.array([[0.0, 0.0, 1.0]])
     ev, _, _ = tracer.trace_raw(o, d, lam, max_events=3)
     ex = ev[:, 1]
@@ -292,7 +292,7 @@ def _lens_bfl_traced(tracer, lam: float, heights: np.ndarray) -> np.ndarray:
     v = np.asarray(ex["d_out"], float)
     z = p[:, 2] - p[:, 1] * v[:, 2] / v[:, 1]
     good = (ev[:, 0]["kind"] == 1) & (ex["kind"] == 1)
-    return np.where(good, z - LENS["thickness"] / 2, np.nan)
+    return np.where(good, z - lens["thickness"] / 2, np.nan)
 
 
 def _lens_paraxial(tracer, precision: str, bfl: dict) -> list[CheckResult]:
@@ -336,9 +336,10 @@ def check_lens(precision: str) -> list[CheckResult]:
     return out
 
 
-def _rainbow_traced(tracer, lam: float, k: int, b: np.ndarray) -> np.ndarray:
-    """Angle from the antisolar point, π − angle(d_in, d_out), of rays at impact b."""
-    o = np.stack([0 * b, b, np.full_like(b, 3.0)], 1)
+def _rainbow_traced(tracer, lam: float, k: int, b: np.ndarray, radius: float = 1.0) -> np.ndarray:
+    """Angle from the antisolar point, π − angle(d_in, d_out), of rays at impact b (in units
+    of the drop's radius)."""
+    o = np.stack([0 * b, b * radius, np.full_like(b, 3.0 * radius)], 1)
     d = np.array([[0.0, 0.0, -1.0]])
     seq = ["refract"] + ["reflect"] * k + ["refract"]
     ev, _, _ = tracer.trace_raw(o, d, lam, max_events=k + 3, branch=seq)

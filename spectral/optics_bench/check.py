@@ -44,12 +44,15 @@ import numpy as np
 
 from spectral.optics_bench.cases import (TOLERANCES, CheckResult, check_lens, check_prism,
                                          check_rainbow, check_reverse, check_slab, check_snell)
+from spectral.optics_bench.polar_cases import check_polarisation
+from spectral.optics_bench.scale_cases import check_scale
 from spectral.render.output import write_text
 
 __all__ = ["FAMILIES", "run_checks", "format_table", "markdown_report", "main"]
 
 FAMILIES = {"snell": check_snell, "slab": check_slab, "prism": check_prism,
-            "lens": check_lens, "rainbow": check_rainbow, "reverse": check_reverse}
+            "lens": check_lens, "rainbow": check_rainbow, "reverse": check_reverse,
+            "scale": check_scale, "polarisation": check_polarisation}
 
 
 def run_checks(precisions: Iterable[str] = ("float32", "float64"),

@@ -25,7 +25,7 @@ from typing import Sequence
 
 import numpy as np
 
-from kernels.codes import SHAPE_PLANE
+from kernels.codes import SHAPE_HALFSPACE, SHAPE_PLANE
 from spectral.errors import UserError
 from spectral.optics_bench.sections import bound_radius, level, packed_shapes
 from spectral.optics_bench.trace import PathTracer, _as_scene
@@ -289,7 +289,7 @@ def _fit_extent(shapes, paths, origins, plane, offset):
     iu, iv, iw = PLANES[plane]
     pts = [origins[:, [iu, iv]]]
     for s in shapes:
-        if s["kind"] == SHAPE_PLANE:
+        if s["kind"] in (SHAPE_PLANE, SHAPE_HALFSPACE):   # unbounded: the rays set the box
             continue
         r = bound_radius(s["kind"], s["a"], s["b"]) * s["scale"]
         if abs(s["center"][iw] - offset) >= r:

@@ -31,7 +31,7 @@ from spectral.render.output import write_text
 
 PACKAGE = "_spectral_f64"
 KERNEL_MODULES = ("codes", "structs", "rng", "spectra", "optics", "geometry", "scene_query",
-                  "interface", "single_ray")
+                  "interface", "polarisation", "polarised", "single_ray")
 HOST_MODULES = {"spectral.device.tables": "tables", "spectral.device.meshes": "meshes",
                 "spectral.device.pack": "pack"}
 

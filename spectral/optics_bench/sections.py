@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from kernels.codes import SHAPE_BOX, SHAPE_PRISM, SHAPE_SPHERE
+from kernels.codes import SHAPE_BOX, SHAPE_HALFSPACE, SHAPE_PRISM, SHAPE_SPHERE
 
 __all__ = ["level", "bound_radius", "packed_shapes"]
 
@@ -27,6 +27,8 @@ def level(kind: int, a: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
     frames)."""
     if kind == SHAPE_SPHERE:
         return np.linalg.norm(q, axis=-1) - a[0]
+    if kind == SHAPE_HALFSPACE:
+        return q[..., 1]
     if kind == SHAPE_BOX:
         return np.max(np.abs(q) - a, axis=-1)
     if kind == SHAPE_PRISM:
@@ -53,6 +55,8 @@ def bound_radius(kind: int, a: np.ndarray, b: np.ndarray) -> float:
     """Radius of a sphere about the shape's centre that holds it, in its local units."""
     if kind == SHAPE_SPHERE:
         return float(a[0])
+    if kind == SHAPE_HALFSPACE:
+        return math.inf
     if kind == SHAPE_BOX:
         return float(np.linalg.norm(a))
     if kind == SHAPE_PRISM:

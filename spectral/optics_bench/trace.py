@@ -9,11 +9,12 @@ tir, absorb, escape), the indices on both sides, the Fresnel reflectance and the
 Precision
 ---------
 ``precision="float32"`` runs the renderer's modules as they are, on the scene as
-:func:`spectral.device.pack.pack_scene` packs it (ray offset ``ray_eps`` = 1e-5, scaled by
-the hit's coordinates). ``precision="float64"`` runs the float64 twin of the same source
-files (:mod:`spectral.optics_bench.float64`) with a ray offset of 1e-10 (the float32 offset
-exists to clear float32 rounding). Triangle meshes are float32 in Warp's BVH; the float64
-path does not take meshes.
+:func:`spectral.device.pack.pack_scene` packs it; ``precision="float64"`` runs the float64
+twin of the same source files (:mod:`spectral.optics_bench.float64`). In both, a ray leaving
+a surface starts just past the error bound of its hit point (:func:`kernels.scene_query.
+spawn_point`), which scales with the shape, not with the scene's units: millimetre optics in
+a scene written in metres trace as accurately as the same optics in millimetres. Triangle
+meshes are float32 in Warp's BVH; the float64 path does not take meshes.
 
 References
 ----------
@@ -23,15 +24,12 @@ References
 
 from __future__ import annotations
 
-import json
-from dataclasses import dataclass
-from typing import Iterator
-
 import numpy as np
 
 from kernels.codes import EVENT_NAMES as EVENT_KINDS
 from spectral.errors import UserError
 from spectral.optics_bench import float64
+from spectral.optics_bench.paths import PathEvent, RayPath
 from spectral.scene import LoadedScene, MeshObject, load_scene
 
 __all__ = ["trace_path", "trace_paths", "PathTracer", "RayPath", "PathEvent", "EVENT_KINDS",
@@ -40,9 +38,6 @@ __all__ = ["trace_path", "trace_paths", "PathTracer", "RayPath", "PathEvent", "E
 PRECISIONS = ("float32", "float64")
 BRANCHES = ("refract", "reflect", "tree")
 
-#: Ray offset off a surface, in units of (1 + max |coordinate|), per precision; float32 is
-#: the renderer's own ``pack_scene`` value.
-RAY_EPS = {"float32": 1.0e-5, "float64": 1.0e-10}
 
 def _modules(precision: str):
     if precision == "float32":
@@ -54,111 +49,6 @@ def _modules(precision: str):
 
 
 # --------------------------------------------------------------------------- results
-
-@dataclass(frozen=True)
-class PathEvent:
-    """One event of a ray's path.
-
-    Attributes
-    ----------
-    kind : str
-        ``"reflect"``, ``"refract"``, ``"tir"`` (total internal reflection), ``"absorb"``
-        (an opaque surface ends the path) or ``"escape"`` (nothing more is hit).
-    point : numpy.ndarray
-        Hit point (m); for an escape, where the escaping ray started.
-    direction_in, direction_out : numpy.ndarray
-        Unit directions before and after; ``direction_out`` is 0 for an absorption.
-    normal : numpy.ndarray
-        Unit surface normal on the incident side (0 for an escape).
-    n_in, n_out : float
-        Index of refraction at the wavelength on the incident and on the far side.
-    fresnel : float
-        Unpolarised Fresnel reflectance R at the interface; 1 under TIR.
-    weight : float
-        Throughput of the outgoing ray: product of the branch weights R·Kt or (1 − R)·Kt and
-        of the absorption along the way.
-    material : str
-        The surface's material (its name, or ``objects[i]`` for an inline one); ``""`` for an
-        escape.
-    parent : int
-        Index of the event whose outgoing ray this event's ray is; −1 for the first.
-    depth : int
-        Surfaces met before this one.
-    """
-
-    kind: str
-    point: np.ndarray
-    direction_in: np.ndarray
-    direction_out: np.ndarray
-    normal: np.ndarray
-    n_in: float
-    n_out: float
-    fresnel: float
-    weight: float
-    material: str
-    parent: int
-    depth: int
-
-    def as_dict(self) -> dict:
-        out = {}
-        for k, v in self.__dict__.items():
-            out[k] = [float(c) for c in v] if isinstance(v, np.ndarray) else v
-        return out
-
-
-@dataclass
-class RayPath:
-    """The ordered events of one ray (a sequence: ``len``, indexing and iteration work).
-
-    ``truncated`` is True when ``max_events`` (or the kernel's stack) ended the path before
-    it escaped or was absorbed.
-    """
-
-    events: list[PathEvent]
-    origin: np.ndarray
-    direction: np.ndarray
-    wavelength_nm: float
-    precision: str
-    branch: str
-    truncated: bool = False
-
-    def __len__(self) -> int:
-        return len(self.events)
-
-    def __getitem__(self, i):
-        return self.events[i]
-
-    def __iter__(self) -> Iterator[PathEvent]:
-        return iter(self.events)
-
-    @property
-    def kinds(self) -> list[str]:
-        return [e.kind for e in self.events]
-
-    def as_dict(self) -> dict:
-        return {"origin": [float(c) for c in self.origin],
-                "direction": [float(c) for c in self.direction],
-                "wavelength_nm": self.wavelength_nm, "precision": self.precision,
-                "branch": self.branch, "truncated": self.truncated,
-                "events": [e.as_dict() for e in self.events]}
-
-    def to_json(self, indent: int | None = 2) -> str:
-        return json.dumps(self.as_dict(), indent=indent)
-
-    def table(self) -> str:
-        """A fixed-width text table, one event a line."""
-        head = (f"{'#':>3} {'kind':<8} {'point (m)':<32} {'direction out':<29} "
-                f"{'n_in':>8} {'n_out':>8} {'R':>8} {'weight':>8}  material")
-        rows = [head]
-        for i, e in enumerate(self.events):
-            p = ", ".join(f"{c:9.5f}" for c in e.point)
-            d = ", ".join(f"{c:8.5f}" for c in e.direction_out)
-            rows.append(f"{i:>3} {e.kind:<8} {p:<32} {d:<29} {e.n_in:8.5f} {e.n_out:8.5f} "
-                        f"{e.fresnel:8.5f} {e.weight:8.5f}  {e.material}")
-        if self.truncated:
-            rows.append("    (truncated: raise max_events)")
-        return "\n".join(rows)
-
 
 # --------------------------------------------------------------------------- tracing
 
@@ -198,6 +88,37 @@ def _rays(origins, directions, wavelengths_nm):
                         "not broadcast (give one, or the same number of each)") from None
 
 
+def _polarisation(stokes, frame, n: int):
+    S = np.atleast_2d(np.asarray(stokes, np.float64))
+    x = np.atleast_2d(np.asarray(frame, np.float64))
+    if S.shape[-1] != 4 or x.shape[-1] != 3 or not (np.all(np.isfinite(S))
+                                                     and np.all(np.isfinite(x))):
+        raise UserError("stokes takes 4 finite numbers (I, Q, U, V) and frame 3 (x, y, z)")
+    if np.any(S[:, 0] < np.linalg.norm(S[:, 1:], axis=1) * (1 - 1e-12)):
+        raise UserError("stokes must describe real light: I >= sqrt(Q² + U² + V²)")
+    if np.any(np.linalg.norm(x, axis=1) == 0.0):
+        raise UserError("frame must not be the zero vector")
+    try:
+        return np.broadcast_to(S, (n, 4)), np.broadcast_to(x, (n, 3))
+    except ValueError:
+        raise UserError(f"{len(S)} Stokes vectors for {n} rays (give one, or one per "
+                        "ray)") from None
+
+
+def _check_rays(o, d, lam, max_events, min_weight) -> None:
+    if not (np.all(np.isfinite(o)) and np.all(np.isfinite(d)) and np.all(np.isfinite(lam))):
+        raise UserError("origin, direction and wavelength must be finite numbers")
+    if np.any(np.linalg.norm(d, axis=1) == 0.0):
+        raise UserError("direction must not be the zero vector")
+    if np.any((lam < 360.0) | (lam > 830.0)):
+        raise UserError(f"wavelength must lie in 360-830 nm (the spectral grid), got "
+                        f"{float(lam[(lam < 360.0) | (lam > 830.0)][0]):g}")
+    if int(max_events) < 1:
+        raise UserError(f"max_events must be at least 1, got {max_events}")
+    if not (np.isfinite(min_weight) and min_weight >= 0.0):
+        raise UserError(f"min_weight must be a number >= 0, got {min_weight}")
+
+
 class PathTracer:
     """A scene packed once for the path kernel in one precision; trace many rays with it.
 
@@ -208,12 +129,9 @@ class PathTracer:
     precision : {"float32", "float64"}
     device : str
         Warp device.
-    ray_eps : float, optional
-        Offset off surfaces; default :data:`RAY_EPS` of the precision.
     """
 
-    def __init__(self, scene, precision: str = "float32", device: str = "cpu",
-                 ray_eps: float | None = None):
+    def __init__(self, scene, precision: str = "float32", device: str = "cpu"):
         if precision not in PRECISIONS:
             raise UserError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
         self.loaded = _as_scene(scene)
@@ -230,8 +148,8 @@ class PathTracer:
         self._wp = wp
         self._float = np.float64 if precision == "float64" else np.float32
         self._vec3 = wp.vec3d if precision == "float64" else wp.vec3
+        self._vec4 = wp.vec4d if precision == "float64" else wp.vec4
         packed = pack.pack_scene(self.loaded, device=device, width=1, height=1)
-        packed.scene.ray_eps = RAY_EPS[precision] if ray_eps is None else float(ray_eps)
         self.packed = packed
         self._object_material = packed.object_materials
         self._pack = pack
@@ -256,8 +174,10 @@ class PathTracer:
         return tuple(int(media[k]) for k in range(4)), int(count)
 
     def trace_raw(self, origins, directions, wavelengths_nm, max_events: int = 32,
-                  branch="refract", min_weight: float = 1e-6):
-        """Launch the path kernel on many rays.
+                  branch="refract", min_weight: float = 1e-6, stokes=(1.0, 0.0, 0.0, 0.0),
+                  frame=(0.0, 1.0, 0.0)):
+        """Launch the path kernel on many rays, the light starting with Stokes vector
+        ``stokes`` in frame ``frame`` (made ⟂ the direction; one, or one per ray).
 
         Returns
         -------
@@ -270,40 +190,31 @@ class PathTracer:
         """
         wp = self._wp
         o, d, lam = _rays(origins, directions, wavelengths_nm)
-        n_rays = len(lam)
-        if not (np.all(np.isfinite(o)) and np.all(np.isfinite(d)) and np.all(np.isfinite(lam))):
-            raise UserError("origin, direction and wavelength must be finite numbers")
-        if np.any(np.linalg.norm(d, axis=1) == 0.0):
-            raise UserError("direction must not be the zero vector")
-        if np.any((lam < 360.0) | (lam > 830.0)):
-            raise UserError(f"wavelength must lie in 360-830 nm (the spectral grid), got "
-                            f"{float(lam[(lam < 360.0) | (lam > 830.0)][0]):g}")
-        if int(max_events) < 1:
-            raise UserError(f"max_events must be at least 1, got {max_events}")
+        S, x = _polarisation(stokes, frame, len(lam))
+        _check_rays(o, d, lam, max_events, min_weight)
         _, choices, default, tree = _branch_codes(branch)
         media = [self.start_media(p) for p in o]
-        dev = self.device
-        f = self._float
-        K = self._path
+        dev, f, K, n_rays = self.device, self._float, self._path, len(lam)
         events = wp.zeros((n_rays, int(max_events)), dtype=K.PathEvent, device=dev)
         counts = wp.zeros(n_rays, dtype=int, device=dev)
         trunc = wp.zeros(n_rays, dtype=int, device=dev)
+        vec = lambda a, t: wp.array(a.astype(f), dtype=t, device=dev)  # noqa: E731
         wp.launch(K.trace_path_events, n_rays, device=dev, inputs=[
-            self.packed.scene,
-            wp.array(o.astype(f), dtype=self._vec3, device=dev),
-            wp.array(d.astype(f), dtype=self._vec3, device=dev),
-            wp.array(lam.astype(f), dtype=wp.float64 if f is np.float64 else float, device=dev),
+            self.packed.scene, vec(o, self._vec3), vec(d, self._vec3),
+            vec(lam, wp.float64 if f is np.float64 else float),
             wp.array(np.array([m for m, _ in media], np.int32), dtype=wp.vec4i, device=dev),
             wp.array(np.array([c for _, c in media], np.int32), dtype=int, device=dev),
+            vec(S, self._vec4), vec(x, self._vec3),
             wp.array(np.array(choices or [0], np.int32), dtype=int, device=dev),
             len(choices), default, int(tree), float(min_weight), events, counts, trunc])
         return events.numpy(), counts.numpy(), trunc.numpy().astype(bool)
 
     def trace(self, origins, directions, wavelengths_nm, max_events: int = 32,
-              branch="refract", min_weight: float = 1e-6) -> list[RayPath]:
+              branch="refract", min_weight: float = 1e-6, stokes=(1.0, 0.0, 0.0, 0.0),
+              frame=(0.0, 1.0, 0.0)) -> list[RayPath]:
         """Like :meth:`trace_raw`, as one :class:`RayPath` per ray."""
         ev, counts, trunc = self.trace_raw(origins, directions, wavelengths_nm, max_events,
-                                           branch, min_weight)
+                                           branch, min_weight, stokes, frame)
         label = _branch_codes(branch)[0]
         o, d, lam = _rays(origins, directions, wavelengths_nm)
         out = []
@@ -321,22 +232,26 @@ class PathTracer:
                          normal=vec("normal"), n_in=float(e["n_i"]), n_out=float(e["n_t"]),
                          fresnel=float(e["fresnel"]), weight=float(e["weight"]),
                          material="" if mat < 0 else self._labels.get(mat, f"material {mat}"),
-                         parent=int(e["parent"]), depth=int(e["depth"]))
+                         parent=int(e["parent"]), depth=int(e["depth"]),
+                         stokes=vec("stokes"), frame=vec("frame"))
 
 
 def trace_paths(scene, origins, directions, wavelengths_nm, max_events: int = 32,
-                branch="refract", precision: str = "float32",
-                device: str = "cpu") -> list[RayPath]:
-    """The paths of many rays in one launch (origins, directions and wavelengths broadcast).
-
-    See :func:`trace_path` for the arguments.
+                branch="refract", precision: str = "float32", device: str = "cpu",
+                min_weight: float = 1e-6, stokes=(1.0, 0.0, 0.0, 0.0),
+                frame=(0.0, 1.0, 0.0)) -> list[RayPath]:
+    """The paths of many rays in one launch (origins, directions, wavelengths and Stokes
+    vectors broadcast). See :func:`trace_path` for the arguments.
     """
     return PathTracer(scene, precision, device).trace(origins, directions, wavelengths_nm,
-                                                      max_events, branch)
+                                                      max_events, branch, min_weight, stokes,
+                                                      frame)
 
 
 def trace_path(scene, origin, direction, wavelength_nm: float, max_events: int = 32,
-               branch="refract", precision: str = "float32", device: str = "cpu") -> RayPath:
+               branch="refract", precision: str = "float32", device: str = "cpu",
+               min_weight: float = 1e-6, stokes=(1.0, 0.0, 0.0, 0.0),
+               frame=(0.0, 1.0, 0.0)) -> RayPath:
     """The ordered events of one ray, computed by the renderer's Warp funcs.
 
     Parameters
@@ -352,13 +267,20 @@ def trace_path(scene, origin, direction, wavelength_nm: float, max_events: int =
         At most this many events; the path says ``truncated`` if it had more.
     branch : {"refract", "reflect", "tree"} or sequence of them
         At a split at glass follow the refracted ray, the reflected one, or both (the tree:
-        each event names its ``parent``; branches under weight 1e-6 are dropped). A sequence
-        such as ``["refract", "reflect", "refract"]`` chooses per split, then refracts.
+        each event names its ``parent``; branches under ``min_weight`` are dropped). A
+        sequence such as ``["refract", "reflect", "refract"]`` chooses per split, then
+        refracts.
     precision : {"float32", "float64"}
         float32 is the renderer's arithmetic; float64 the same source built in float64 (see
         the module docstring).
     device : str
         Warp device.
+    min_weight : float
+        Tree mode: the weight under which a branch is not followed.
+    stokes, frame : sequence of 4 floats, sequence of 3 floats
+        The light's Stokes vector (I, Q, U, V) at the origin (unpolarised by default) and its
+        frame's x axis (made perpendicular to the direction): every event reports the Stokes
+        vector of the light leaving it (:class:`PathEvent`).
 
     Returns
     -------
@@ -373,4 +295,4 @@ def trace_path(scene, origin, direction, wavelength_nm: float, max_events: int =
     (['refract', 'refract', 'escape'], 0.04)
     """
     return trace_paths(scene, [origin], [direction], [wavelength_nm], max_events, branch,
-                       precision, device)[0]
+                       precision, device, min_weight, [stokes], [frame])[0]

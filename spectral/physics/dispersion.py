@@ -20,15 +20,15 @@ accepted specification (number, name, dict) into a model.
 
 Packed form (what the Warp kernels receive)
 -------------------------------------------
-``model.params()`` is a tuple of :data:`PARAMS_LENGTH` = 7 floats ``(code, p0, ..., p5)``:
+``model.params()`` is a tuple of :data:`PARAMS_LENGTH` = 13 floats ``(code, p0, ..., p11)``:
 
-========  ====  =========================================  ==========================
-kind      code  p0 .. p5                                   formula, λ = λ_nm / 1000
-========  ====  =========================================  ==========================
-constant  0     n, 0, 0, 0, 0, 0                           n
-cauchy    1     A, B [µm²], C [µm⁴], 0, 0, 0               n = A + B/λ² + C/λ⁴
-sellmeier 2     B1, B2, B3, C1 [µm²], C2 [µm²], C3 [µm²]   n² = 1 + Σ Bᵢλ²/(λ² − Cᵢ)
-========  ====  =========================================  ==========================
+========  ====  =============================================  ==========================
+kind      code  p0 .. p11                                      formula, λ = λ_nm / 1000
+========  ====  =============================================  ==========================
+constant  0     n, 0, ...                                      n
+cauchy    1     A, B [µm²], C [µm⁴], 0, ...                    n = A + B/λ² + C/λ⁴
+sellmeier 2     B1 .. B6, C1 .. C6 [µm²] (null terms: 0, 0)    n² = 1 + Σ Bᵢλ²/(λ² − Cᵢ)
+========  ====  =============================================  ==========================
 
 The code is stored as a float (0.0, 1.0, 2.0) so the tuple packs into one float array.
 
@@ -63,8 +63,10 @@ __all__ = [
     "ior_from_params",
 ]
 
-PARAMS_LENGTH = 7
-"""Length of ``params()``: the kind code and six coefficients."""
+SELLMEIER_TERMS = 6
+"""The most Sellmeier terms the kernels take (published water and crystal models use 4-5)."""
+PARAMS_LENGTH = 1 + 2 * SELLMEIER_TERMS
+"""Length of ``params()``: the kind code and twelve coefficients."""
 
 KIND_CODES = {"constant": 0, "cauchy": 1, "sellmeier": 2}
 """Kind name -> code, the first entry of ``params()``."""
@@ -222,8 +224,8 @@ class ConstantIOR:
         return False
 
     def params(self) -> tuple[float, ...]:
-        """Packed form ``(0.0, n, 0, 0, 0, 0, 0)``; see the module docstring."""
-        return (0.0, self.n_value, 0.0, 0.0, 0.0, 0.0, 0.0)
+        """Packed form ``(0.0, n, 0, ...)``; see the module docstring."""
+        return (0.0, self.n_value) + (0.0,) * (PARAMS_LENGTH - 2)
 
     def __repr__(self) -> str:
         return f"ConstantIOR(n={self.n_value!r})"
@@ -272,18 +274,20 @@ class CauchyIOR:
         return self.b_um2 != 0.0 or self.c_um4 != 0.0
 
     def params(self) -> tuple[float, ...]:
-        """Packed form ``(1.0, A, B_um2, C_um4, 0, 0, 0)``; see the module docstring."""
-        return (1.0, self.a, self.b_um2, self.c_um4, 0.0, 0.0, 0.0)
+        """Packed form ``(1.0, A, B_um2, C_um4, 0, ...)``; see the module docstring."""
+        return (1.0, self.a, self.b_um2, self.c_um4) + (0.0,) * (PARAMS_LENGTH - 4)
 
 
 @dataclass(frozen=True)
 class SellmeierIOR:
-    """Three-term Sellmeier dispersion n² = 1 + Σᵢ Bᵢλ²/(λ² − Cᵢ), λ in µm; see :func:`n_sellmeier`.
+    """Sellmeier dispersion n² = 1 + Σᵢ Bᵢλ²/(λ² − Cᵢ) with 1 to 6 terms, λ in µm; see
+    :func:`n_sellmeier`.
 
     Parameters
     ----------
-    b : sequence of 1 to 3 floats
-        Bᵢ, dimensionless. Fewer than three terms are padded with B = C = 0 (a null term).
+    b : sequence of 1 to 6 floats
+        Bᵢ, dimensionless. Fewer than three terms are padded to three with B = C = 0 (a null
+        term), so the common three-term catalogue form compares equal however it is given.
     c_um2 : sequence of floats, same length as ``b``
         Cᵢ in µm², ≥ 0. Malitson-style √Cᵢ values in µm must be squared first.
 
@@ -295,16 +299,18 @@ class SellmeierIOR:
     1.4585
     """
 
-    b: tuple[float, float, float]
-    c_um2: tuple[float, float, float]
+    b: tuple[float, ...]
+    c_um2: tuple[float, ...]
     kind: ClassVar[str] = "sellmeier"
 
     def __post_init__(self):
         b, c = _sequence("b", self.b), _sequence("c_um2", self.c_um2)
-        if len(b) != len(c) or not 1 <= len(b) <= 3:
-            raise ValueError(f"b and c_um2 must have the same length, 1 to 3; got {len(b)} and {len(c)}")
-        b = tuple(_real(f"b[{i}]", v) for i, v in enumerate(b)) + (0.0,) * (3 - len(b))
-        c = tuple(_real(f"c_um2[{i}]", v, nonnegative=True) for i, v in enumerate(c)) + (0.0,) * (3 - len(c))
+        if len(b) != len(c) or not 1 <= len(b) <= SELLMEIER_TERMS:
+            raise ValueError(f"b and c_um2 must have the same length, 1 to {SELLMEIER_TERMS}; "
+                             f"got {len(b)} and {len(c)}")
+        pad = (0.0,) * max(0, 3 - len(b))
+        b = tuple(_real(f"b[{i}]", v) for i, v in enumerate(b)) + pad
+        c = tuple(_real(f"c_um2[{i}]", v, nonnegative=True) for i, v in enumerate(c)) + pad
         object.__setattr__(self, "b", b)
         object.__setattr__(self, "c_um2", c)
 
@@ -318,8 +324,10 @@ class SellmeierIOR:
         return any(bi != 0.0 and ci != 0.0 for bi, ci in zip(self.b, self.c_um2))
 
     def params(self) -> tuple[float, ...]:
-        """Packed form ``(2.0, B1, B2, B3, C1_um2, C2_um2, C3_um2)``; see the module docstring."""
-        return (2.0, *self.b, *self.c_um2)
+        """Packed form ``(2.0, B1..B6, C1_um2..C6_um2)``, null terms padded; see the module
+        docstring."""
+        pad = (0.0,) * (SELLMEIER_TERMS - len(self.b))
+        return (2.0, *self.b, *pad, *self.c_um2, *pad)
 
 
 IORModel = Union[ConstantIOR, CauchyIOR, SellmeierIOR]
@@ -332,11 +340,11 @@ def _sequence(name: str, value) -> tuple:
 
 
 def ior_from_params(params) -> IORModel:
-    """The model whose ``params()`` is ``params`` (7 floats; see the module docstring).
+    """The model whose ``params()`` is ``params`` (13 floats; see the module docstring).
 
     Examples
     --------
-    >>> ior_from_params((1.0, 1.5, 0.0042, 0.0, 0.0, 0.0, 0.0))
+    >>> ior_from_params((1.0, 1.5, 0.0042) + (0.0,) * 10)
     CauchyIOR(a=1.5, b_um2=0.0042, c_um4=0.0)
     """
     p = [float(v) for v in params]
@@ -348,7 +356,9 @@ def ior_from_params(params) -> IORModel:
     if code == 1.0:
         return CauchyIOR(p[1], p[2], p[3])
     if code == 2.0:
-        return SellmeierIOR(tuple(p[1:4]), tuple(p[4:7]))
+        b, c = p[1:1 + SELLMEIER_TERMS], p[1 + SELLMEIER_TERMS:]
+        keep = max([i + 1 for i in range(SELLMEIER_TERMS) if b[i] or c[i]] or [1])
+        return SellmeierIOR(tuple(b[:keep]), tuple(c[:keep]))
     raise ValueError(f"params[0] must be a kind code 0, 1 or 2, got {code!r}")
 
 

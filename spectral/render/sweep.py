@@ -13,6 +13,9 @@ A sweep is written ``KIND:ARGS`` (the ``--sweep`` option of ``spectral render``)
 ``wavelength:START:END[:LIGHT]``
     Every light (or light number LIGHT) becomes a laser line swept from START to END nm,
     keeping its line width if it already was one (1 nm otherwise).
+``polariser:DEG``
+    The camera's polariser turns DEG degrees in all about the viewing direction, from its
+    ``polariser_axis`` (the camera's up when it has none).
 
 Frame ``i`` of ``n`` takes the value at ``t = i / (n - 1)``, so the first and last frames hit
 both ends, except for angular sweeps of whole turns, where ``t = i / n`` so that a looping
@@ -38,6 +41,7 @@ from spectral.scene import LoadedScene, parse_scene
 
 VISIBLE = (380.0, 780.0)
 SWEEP_HELP = ("camera-orbit:DEG | rotate:OBJINDEX:AXIS:DEG (AXIS x|y|z or world-x|y|z) | "
+              "polariser:DEG | "
               "wavelength:START:END[:LIGHT]")
 
 
@@ -73,6 +77,8 @@ class Sweep:
             look = np.asarray(cam["look_at"], float)
             eye = look + _rotation(axis, value) @ (np.asarray(cam["eye"], float) - look)
             cam["eye"] = tuple(float(v) for v in eye)
+        elif self.kind == "polariser":
+            data["camera"]["polariser_axis"] = _turned_polariser(loaded.model.camera, value)
         elif self.kind == "rotate":
             objs = loaded.model.objects
             if not 0 <= self.index < len(objs):
@@ -122,6 +128,8 @@ def parse_sweep(text: str) -> Sweep:
             raise UserError(f"--sweep {text}: {what} must be an integer >= 0 (got {s!r})")
         return v
 
+    if kind == "polariser" and len(parts) == 2:
+        return Sweep("polariser", 0.0, num(parts[1], "DEG"), text=text)
     if kind == "camera-orbit" and len(parts) == 2:
         return Sweep("camera-orbit", 0.0, num(parts[1], "DEG"), text=text)
     if kind == "rotate" and len(parts) == 4:
@@ -180,3 +188,14 @@ def _rotated_transform(obj, axis: str, deg: float) -> dict:
     new_t = pw + ra @ (t - pw)
     return {"translate": tuple(float(v) for v in new_t),
             "rotate_deg": euler_xyz_deg(ra @ r), "scale": s}
+
+
+def _turned_polariser(cam, deg: float) -> tuple[float, float, float]:
+    """The camera polariser's axis turned ``deg`` about the viewing direction."""
+    view = np.subtract(cam.look_at, cam.eye)
+    view = view / np.linalg.norm(view)
+    axis = np.asarray(cam.polariser_axis if cam.polariser_axis is not None else cam.up, float)
+    axis = axis - (axis @ view) * view
+    turned = _rotation(view, deg) @ (axis / np.linalg.norm(axis))
+    return tuple(float(v) for v in turned)
+

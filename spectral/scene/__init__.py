@@ -9,12 +9,13 @@ from spectral.scene.loading import (LoadedScene, json_schema, load_scene, parse_
                                     read_scene_data, summary)
 from spectral.scene.materials import (CheckerTexture, ImageTexture, Material, SpectrumTable)
 from spectral.scene.model import (AreaLight, Background, BeamLight, Box, Camera,
-                                  DirectionalLight, Lens, MeshObject, Plane, PointLight, Prism,
+                                  DirectionalLight, Halfspace, Lens, MeshObject, Plane,
+                                  PointLight, Prism,
                                   Render, Scene, Sphere, SpotLight, Transform)
 from spectral.scene.types import SceneWarning
 
 __all__ = ["LoadedScene", "load_scene", "parse_scene", "read_scene_data", "json_schema",
            "summary", "Scene", "SceneWarning", "Material", "SpectrumTable", "CheckerTexture",
            "ImageTexture", "Camera", "Render", "Background", "Transform", "Sphere", "Plane",
-           "Box", "Prism", "Lens", "MeshObject", "PointLight", "SpotLight", "DirectionalLight",
+           "Box", "Prism", "Lens", "Halfspace", "MeshObject", "PointLight", "SpotLight", "DirectionalLight",
            "AreaLight", "BeamLight"]

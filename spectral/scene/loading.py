@@ -52,7 +52,8 @@ def _loc_to_str(loc: tuple) -> str:
     return out
 
 
-_TAGS = {"sphere", "plane", "box", "prism", "lens", "mesh", "point", "spot", "directional",
+_TAGS = {"sphere", "plane", "box", "prism", "lens", "halfspace", "mesh", "point", "spot",
+         "directional",
          "area", "beam", "checker", "image"}
 
 

@@ -10,7 +10,7 @@ import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from spectral.physics.ior_spec import make_ior
-from spectral.scene.types import (RGB, VISIBLE_NM, Model, NonNegative, Positive, SceneWarning,
+from spectral.scene.types import (RGB, VISIBLE_NM, Direction, Model, NonNegative, Positive, SceneWarning,
                                   Unit)
 
 
@@ -93,6 +93,7 @@ class Material(Model):
     retro_p: Annotated[float, Field(ge=1.0)] = 32.0
     frost: NonNegative = 0.0
     texture: Texture | None = None
+    polariser_axis: Direction | None = None
 
     @field_validator("ior")
     @classmethod
@@ -106,6 +107,13 @@ class Material(Model):
             raise ValueError(f"index of refraction {v!r} falls below 1 in the visible range "
                              f"(min {float(np.nanmin(n)):.4f}); a dielectric needs n >= 1")
         return v
+
+    @model_validator(mode="after")
+    def _polariser(self) -> "Material":
+        if self.polariser_axis is not None and self.kt <= 0.0:
+            raise ValueError("a polariser (polariser_axis) needs kt > 0: its transmittance for "
+                             "light polarised along the axis")
+        return self
 
     @model_validator(mode="after")
     def _energy(self) -> "Material":

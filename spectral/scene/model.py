@@ -140,13 +140,23 @@ class Lens(_Object):
         return self.thickness - self.sag(self.r1) + self.sag(self.r2)
 
 
+class Halfspace(_Object):
+    """Everything on the side of the plane through ``point`` opposite ``normal``: a solid of
+    one flat face, so a single interface between two media (the medium above is the one
+    around it)."""
+
+    type: Literal["halfspace"]
+    point: Vec3 = (0.0, 0.0, 0.0)
+    normal: Direction = (0.0, 1.0, 0.0)
+
+
 class MeshObject(_Object):
     type: Literal["mesh"]
     file: str
     smooth: bool = True
 
 
-SceneObject = Annotated[Union[Sphere, Plane, Box, Prism, Lens, MeshObject],
+SceneObject = Annotated[Union[Sphere, Plane, Box, Prism, Lens, Halfspace, MeshObject],
                         Field(discriminator="type")]
 
 
@@ -232,6 +242,7 @@ class Camera(Model):
     height_m: Positive = 2.0
     aperture_radius_m: NonNegative = 0.0
     focus_distance_m: Positive | None = None
+    polariser_axis: Direction | None = None
 
     @model_validator(mode="after")
     def _frame(self) -> "Camera":
@@ -279,6 +290,7 @@ class Render(Model):
     dispersion: bool = True
     background: Background = Background()
     photons: Annotated[int, Field(ge=0)] = 0
+    polarisation: bool = False
 
 
 class SceneInfo(Model):

@@ -8,6 +8,7 @@ from spectral.device.runtime import wp
 from kernels import probes
 from spectral.physics import optics
 from spectral.physics.dispersion import FRAUNHOFER_NM
+from spectral.physics.dispersion import SellmeierIOR
 from spectral.physics.ior_spec import make_ior
 from spectral.physics.spectrum import sample_visible_wavelengths
 
@@ -87,15 +88,20 @@ def test_ior_kernel_matches_models(glass):
     p = model.params()
     lam = np.linspace(380, 780, 41)
     out = wp.zeros(len(lam), dtype=float, device=DEV)
-    wp.launch(probes.probe_ior, len(lam), inputs=[int(p[0]), wp.vec3(*p[1:4]), wp.vec3(*p[4:7]),
+    wp.launch(probes.probe_ior, len(lam), inputs=[int(p[0]), *_ior_vectors(p),
                                                   _arr(lam, float), out], device=DEV)
     np.testing.assert_allclose(out.numpy(), model.n(lam), atol=2e-6)
+
+
+def _ior_vectors(p):
+    """params() (code, B1..B6, C1..C6) as the kernel's a, b, c, e vectors."""
+    return (wp.vec3(*p[1:4]), wp.vec3(*p[7:10]), wp.vec3(*p[4:7]), wp.vec3(*p[10:13]))
 
 
 def test_ior_kernel_bk7_d_line():
     p = make_ior("N-BK7").params()
     out = wp.zeros(1, dtype=float, device=DEV)
-    wp.launch(probes.probe_ior, 1, inputs=[int(p[0]), wp.vec3(*p[1:4]), wp.vec3(*p[4:7]),
+    wp.launch(probes.probe_ior, 1, inputs=[int(p[0]), *_ior_vectors(p),
                                            _arr([FRAUNHOFER_NM["d"]], float), out], device=DEV)
     assert out.numpy()[0] == pytest.approx(1.5168, abs=1e-4)
 
@@ -206,3 +212,20 @@ def test_small_distant_sphere_hits_are_precise():
     z_hit = 2.0 - t
     np.testing.assert_allclose(z_hit, np.sqrt(r * r - b * b), atol=2e-6)
     np.testing.assert_allclose(n[:, 2], np.sqrt(r * r - b * b) / r, atol=5e-4)
+
+
+def test_ior_kernel_takes_a_four_term_sellmeier_water():
+    """Daimon and Masumura (2007), water at 20 °C, four terms: the kernel's n(λ) equals the
+    numpy formula with every term."""
+    b = (5.684027565e-1, 1.726177391e-1, 2.086189578e-2, 1.130748688e-1)
+    c = (5.101829712e-3, 1.821153936e-2, 2.620722293e-2, 1.069792721e1)
+    model = SellmeierIOR(b, c)
+    lam = np.linspace(400, 750, 15)
+    out = wp.zeros(len(lam), dtype=float, device=DEV)
+    p = model.params()
+    wp.launch(probes.probe_ior, len(lam), inputs=[int(p[0]), *_ior_vectors(p),
+                                                  _arr(lam, float), out], device=DEV)
+    l2 = (lam * 1e-3) ** 2
+    want = np.sqrt(1 + sum(bi * l2 / (l2 - ci) for bi, ci in zip(b, c)))
+    np.testing.assert_allclose(out.numpy(), want, atol=2e-6)
+    assert 1.33 < float(model.n(589.3)) < 1.334

@@ -66,8 +66,9 @@ def test05_sellmeier_pads_short_term_lists():
     assert float(m.n(550.0)) == pytest.approx(math.sqrt(1 + 0.5 * lam**2 / (lam**2 - 0.01)), abs=1e-14)
     with pytest.raises(ValueError):
         SellmeierIOR((1.0, 2.0), (0.1,))
-    with pytest.raises(ValueError):
-        SellmeierIOR((1.0,) * 4, (0.1,) * 4)
+    assert len(SellmeierIOR((1.0,) * 6, (0.1,) * 6).b) == 6   # up to six terms
+    with pytest.raises(ValueError, match="1 to 6"):
+        SellmeierIOR((1.0,) * 7, (0.1,) * 7)
     with pytest.raises(ValueError, match="c_um2"):
         SellmeierIOR((1.0,), (-0.1,))
 
@@ -105,9 +106,14 @@ def test08_kind_and_is_dispersive():
 
 
 def test09_params_layout():
-    assert ConstantIOR(1.33).params() == (0.0, 1.33, 0.0, 0.0, 0.0, 0.0, 0.0)
-    assert CauchyIOR(1.5, 0.0042, 1e-4).params() == (1.0, 1.5, 0.0042, 1e-4, 0.0, 0.0, 0.0)
-    assert SellmeierIOR(BK7_B, BK7_C).params() == (2.0, *BK7_B, *BK7_C)
+    z3 = (0.0, 0.0, 0.0)
+    assert ConstantIOR(1.33).params() == (0.0, 1.33) + (0.0,) * 11
+    assert CauchyIOR(1.5, 0.0042, 1e-4).params() == (1.0, 1.5, 0.0042, 1e-4) + (0.0,) * 9
+    assert SellmeierIOR(BK7_B, BK7_C).params() == (2.0, *BK7_B, *z3, *BK7_C, *z3)
+    water4 = SellmeierIOR((0.57, 0.17, 0.02, 0.11), (0.0051, 0.018, 0.026, 10.7))
+    assert water4.params() == (2.0, 0.57, 0.17, 0.02, 0.11, 0.0, 0.0,
+                               0.0051, 0.018, 0.026, 10.7, 0.0, 0.0)
+    assert ior_from_params(water4.params()) == water4
     for m in (ConstantIOR(1.33), CauchyIOR(1.5, 0.0042, 1e-4), SellmeierIOR(BK7_B, BK7_C)):
         p = m.params()
         assert len(p) == PARAMS_LENGTH and all(type(v) is float for v in p)
@@ -126,7 +132,7 @@ def test10_params_evaluate_like_the_kernel_will():
         elif code == 1:
             ref = p[0] + p[1] / lam2 + p[2] / lam2**2
         else:
-            ref = np.sqrt(1 + sum(p[i] * lam2 / (lam2 - p[3 + i]) for i in range(3)))
+            ref = np.sqrt(1 + sum(p[i] * lam2 / (lam2 - p[6 + i]) for i in range(6)))
         np.testing.assert_allclose(m.n(w), ref, rtol=0, atol=1e-14)
 
 
