@@ -27,9 +27,10 @@ from __future__ import annotations
 import numpy as np
 
 from kernels.codes import EVENT_NAMES as EVENT_KINDS
-from spectral.errors import UserError
+from spectral.errors import ParameterError, UserError
 from spectral.optics_bench import float64
 from spectral.optics_bench.paths import PathEvent, RayPath
+from spectral.render import limits
 from spectral.scene import LoadedScene, MeshObject, load_scene
 
 __all__ = ["trace_path", "trace_paths", "PathTracer", "RayPath", "PathEvent", "EVENT_KINDS",
@@ -38,6 +39,8 @@ __all__ = ["trace_path", "trace_paths", "PathTracer", "RayPath", "PathEvent", "E
 PRECISIONS = ("float32", "float64")
 BRANCHES = ("refract", "reflect", "tree")
 
+EVENT_BYTES = 160    # a PathEvent in float64, rounded up: for the memory check
+WAVELENGTH_NM = (360.0, 830.0)
 
 def _modules(precision: str):
     if precision == "float32":
@@ -61,24 +64,30 @@ def _branch_codes(branch) -> tuple[str, list[int], int, bool]:
     choice is the kernel's BRANCH_* code, 0 reflect and 1 refract."""
     if isinstance(branch, str):
         if branch not in BRANCHES:
-            raise UserError(f"branch must be one of {', '.join(BRANCHES)} or a list of "
-                            f"'refract'/'reflect' per split, got {branch!r}")
+            raise ParameterError("branch", branch, f"one of {', '.join(BRANCHES)} or a list "
+                                 "of 'refract'/'reflect' per split")
         return branch, [], int(branch != "reflect"), branch == "tree"
-    seq = list(branch)
+    try:
+        seq = list(branch)
+    except TypeError:
+        seq = []
     bad = [b for b in seq if b not in ("refract", "reflect")]
     if bad or not seq:
-        raise UserError(f"a branch sequence holds 'refract' or 'reflect' per split, got {seq!r}")
+        raise ParameterError("branch", branch, f"one of {', '.join(BRANCHES)} or a list "
+                             "of 'refract'/'reflect' per split")
     return ",".join(seq), [int(b == "refract") for b in seq], 1, False
 
 
 def _rays(origins, directions, wavelengths_nm):
     """Origins (n, 3), directions (n, 3) and wavelengths (n,), broadcast against each other."""
-    o = np.atleast_2d(np.asarray(origins, np.float64))
-    d = np.atleast_2d(np.asarray(directions, np.float64))
-    lam = np.atleast_1d(np.asarray(wavelengths_nm, np.float64))
-    if o.shape[-1] != 3 or d.shape[-1] != 3 or o.ndim != 2 or d.ndim != 2 or lam.ndim != 1:
-        raise UserError("origins and directions are (n, 3) or one 3-vector; wavelengths a "
-                        "number or a list")
+    o = _floats("origin", origins, 2)
+    d = _floats("direction", directions, 2)
+    lam = _floats("wavelength_nm", wavelengths_nm, 1)
+    for name, a, value in (("origin", o, origins), ("direction", d, directions)):
+        if a.ndim != 2 or a.shape[-1] != 3:
+            raise ParameterError(name, value, "three numbers x, y, z (or an (n, 3) array)")
+    if lam.ndim != 1:
+        raise ParameterError("wavelength_nm", wavelengths_nm, "a number or a list of numbers")
     n = max(len(o), len(d), len(lam))
     try:
         return (np.broadcast_to(o, (n, 3)), np.broadcast_to(d, (n, 3)),
@@ -91,13 +100,12 @@ def _rays(origins, directions, wavelengths_nm):
 def _polarisation(stokes, frame, n: int):
     S = np.atleast_2d(np.asarray(stokes, np.float64))
     x = np.atleast_2d(np.asarray(frame, np.float64))
-    if S.shape[-1] != 4 or x.shape[-1] != 3 or not (np.all(np.isfinite(S))
-                                                     and np.all(np.isfinite(x))):
-        raise UserError("stokes takes 4 finite numbers (I, Q, U, V) and frame 3 (x, y, z)")
+    if S.shape[-1] != 4 or not np.all(np.isfinite(S)):
+        raise ParameterError("stokes", stokes, "4 finite numbers (I, Q, U, V)")
+    if x.shape[-1] != 3 or not np.all(np.isfinite(x)) or np.any(np.linalg.norm(x, axis=1) == 0):
+        raise ParameterError("frame", frame, "a non-zero vector x, y, z")
     if np.any(S[:, 0] < np.linalg.norm(S[:, 1:], axis=1) * (1 - 1e-12)):
-        raise UserError("stokes must describe real light: I >= sqrt(Q² + U² + V²)")
-    if np.any(np.linalg.norm(x, axis=1) == 0.0):
-        raise UserError("frame must not be the zero vector")
+        raise ParameterError("stokes", stokes, "real light: I >= sqrt(Q² + U² + V²)")
     try:
         return np.broadcast_to(S, (n, 4)), np.broadcast_to(x, (n, 3))
     except ValueError:
@@ -105,18 +113,36 @@ def _polarisation(stokes, frame, n: int):
                         "ray)") from None
 
 
-def _check_rays(o, d, lam, max_events, min_weight) -> None:
-    if not (np.all(np.isfinite(o)) and np.all(np.isfinite(d)) and np.all(np.isfinite(lam))):
-        raise UserError("origin, direction and wavelength must be finite numbers")
+def _floats(name: str, value, ndim: int) -> np.ndarray:
+    """``value`` as a float64 array of at least ``ndim`` dimensions, or a ParameterError."""
+    try:
+        a = np.asarray(value, np.float64)
+    except (TypeError, ValueError):
+        what = "a number or a list of numbers" if ndim == 1 else "three numbers x, y, z"
+        raise ParameterError(name, value, what) from None
+    return np.atleast_2d(a) if ndim == 2 else np.atleast_1d(a)
+
+
+def _check_rays(o, d, lam, max_events, min_weight) -> int:
+    """The rays' values, ``max_events`` and ``min_weight``, checked as the command line
+    checks them."""
+    for name, a in (("origin", o), ("direction", d), ("wavelength_nm", lam)):
+        bad = ~np.isfinite(a)
+        if bad.any():
+            raise ParameterError(name, float(a[bad][0]), "finite numbers")
     if np.any(np.linalg.norm(d, axis=1) == 0.0):
-        raise UserError("direction must not be the zero vector")
-    if np.any((lam < 360.0) | (lam > 830.0)):
-        raise UserError(f"wavelength must lie in 360-830 nm (the spectral grid), got "
-                        f"{float(lam[(lam < 360.0) | (lam > 830.0)][0]):g}")
-    if int(max_events) < 1:
-        raise UserError(f"max_events must be at least 1, got {max_events}")
+        raise ParameterError("direction", (0.0, 0.0, 0.0), "a non-zero vector")
+    lo, hi = WAVELENGTH_NM
+    out = (lam < lo) | (lam > hi)
+    if np.any(out):
+        raise ParameterError("wavelength_nm", float(lam[out][0]),
+                             f"in {lo:g}-{hi:g} nm (the spectral grid)")
     if not (np.isfinite(min_weight) and min_weight >= 0.0):
-        raise UserError(f"min_weight must be a number >= 0, got {min_weight}")
+        raise ParameterError("min_weight", min_weight, "a number >= 0")
+    n = limits.integer("max_events", max_events)
+    limits.check_memory(len(lam) * n * EVENT_BYTES, "max_events", n,
+                        f"{len(lam)} ray(s) of {n} events")
+    return n
 
 
 class PathTracer:
@@ -133,7 +159,7 @@ class PathTracer:
 
     def __init__(self, scene, precision: str = "float32", device: str = "cpu"):
         if precision not in PRECISIONS:
-            raise UserError(f"precision must be one of {', '.join(PRECISIONS)}, got {precision!r}")
+            raise ParameterError("precision", precision, f"one of {', '.join(PRECISIONS)}")
         self.loaded = _as_scene(scene)
         self.precision = precision
         self.device = device
@@ -191,7 +217,7 @@ class PathTracer:
         wp = self._wp
         o, d, lam = _rays(origins, directions, wavelengths_nm)
         S, x = _polarisation(stokes, frame, len(lam))
-        _check_rays(o, d, lam, max_events, min_weight)
+        max_events = _check_rays(o, d, lam, max_events, min_weight)
         _, choices, default, tree = _branch_codes(branch)
         media = [self.start_media(p) for p in o]
         dev, f, K, n_rays = self.device, self._float, self._path, len(lam)
@@ -243,6 +269,8 @@ def trace_paths(scene, origins, directions, wavelengths_nm, max_events: int = 32
     """The paths of many rays in one launch (origins, directions, wavelengths and Stokes
     vectors broadcast). See :func:`trace_path` for the arguments.
     """
+    _check_rays(*_rays(origins, directions, wavelengths_nm), max_events)  # before packing
+    _branch_codes(branch)
     return PathTracer(scene, precision, device).trace(origins, directions, wavelengths_nm,
                                                       max_events, branch, min_weight, stokes,
                                                       frame)
