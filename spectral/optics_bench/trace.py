@@ -269,7 +269,7 @@ def trace_paths(scene, origins, directions, wavelengths_nm, max_events: int = 32
     """The paths of many rays in one launch (origins, directions, wavelengths and Stokes
     vectors broadcast). See :func:`trace_path` for the arguments.
     """
-    _check_rays(*_rays(origins, directions, wavelengths_nm), max_events)  # before packing
+    _check_rays(*_rays(origins, directions, wavelengths_nm), max_events, min_weight)  # first
     _branch_codes(branch)
     return PathTracer(scene, precision, device).trace(origins, directions, wavelengths_nm,
                                                       max_events, branch, min_weight, stokes,
