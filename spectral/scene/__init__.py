@@ -12,13 +12,14 @@ from spectral.scene.loading import (LoadedScene, load_scene, parse_scene, read_s
                                     summary)
 from spectral.scene.materials import (CheckerTexture, ImageTexture, Material, SpectrumTable)
 from spectral.scene.model import (AreaLight, Background, BeamLight, Box, Camera,
-                                  DirectionalLight, Lens, MeshObject, Plane, PointLight, Prism,
-                                  Render, Scene, Sphere, SpotLight, Transform)
+                                  DirectionalLight, Halfspace, Lens, MeshObject, Plane,
+                                  PointLight, Prism, Render, Scene, Sphere, SpotLight,
+                                  Transform)
 from spectral.scene.schema import json_schema
 from spectral.scene.types import SceneWarning
 
 __all__ = ["LoadedScene", "load_scene", "export_toml", "parse_scene", "read_scene_data",
-           "json_schema", "summary", "Scene", "SceneWarning", "Material", "SpectrumTable", "CheckerTexture",
-           "ImageTexture", "Camera", "Render", "Background", "Transform", "Sphere", "Plane",
-           "Box", "Prism", "Lens", "MeshObject", "PointLight", "SpotLight", "DirectionalLight",
-           "AreaLight", "BeamLight"]
+           "json_schema", "summary", "Scene", "SceneWarning", "Material", "SpectrumTable",
+           "CheckerTexture", "ImageTexture", "Camera", "Render", "Background", "Transform",
+           "Sphere", "Plane", "Box", "Prism", "Lens", "Halfspace", "MeshObject", "PointLight",
+           "SpotLight", "DirectionalLight", "AreaLight", "BeamLight"]

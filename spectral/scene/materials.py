@@ -10,8 +10,8 @@ import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from spectral.physics.ior_spec import make_ior
-from spectral.scene.types import (RGB, VISIBLE_NM, Model, NonNegative, Positive, Unit,
-                                  described)
+from spectral.scene.types import (RGB, VISIBLE_NM, Direction, Model, NonNegative, Positive,
+                                  Unit, described)
 
 # How each spectrum is read depends on its role (spectral.scene.spectra): a light's is a
 # shape scaled to unit luminance, a reflectance's is taken as given (a name: peak 1).
@@ -157,6 +157,10 @@ class Material(Model):
     texture: Texture | None = described(
         None, "A texture replacing colour: {type = \"checker\", ...} or "
         "{type = \"image\", file, ...}.")
+    polariser_axis: Direction | None = described(
+        None, "Makes the surface a linear polariser sheet (thin, unrefracting): light "
+        "polarised along this world direction passes with Kt, light across it is stopped; "
+        "unpolarised light keeps Kt/2. Followed with [render] polarisation = true.")
 
     @field_validator("ior")
     @classmethod
@@ -172,6 +176,13 @@ class Material(Model):
             raise ValueError(f"index of refraction {v!r} falls below 1 in the visible range "
                              f"(min {float(np.nanmin(n)):.4f}); a dielectric needs n >= 1")
         return v
+
+    @model_validator(mode="after")
+    def _polariser(self) -> "Material":
+        if self.polariser_axis is not None and self.kt <= 0.0:
+            raise ValueError("a polariser (polariser_axis) needs kt > 0: its transmittance for "
+                             "light polarised along the axis")
+        return self
 
     def energy_total(self) -> float:
         """kd·π + ks + kr + kt + retro: above 1 the surface sends out more than it gets

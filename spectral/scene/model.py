@@ -27,12 +27,13 @@ from pydantic import Field, model_validator
 from spectral.scene.lights import (AreaLight, BeamLight, DirectionalLight, PointLight,
                                    SceneLight, SpotLight)
 from spectral.scene.materials import SPECTRUM_TEXT, Material, SpectrumSpec
-from spectral.scene.objects import (Box, Lens, MeshObject, Plane, Prism, SceneObject, Sphere,
-                                    Transform)
-from spectral.scene.types import Model, NonNegative, Positive, Vec3, described
+from spectral.scene.objects import (Box, Halfspace, Lens, MeshObject, Plane, Prism, SceneObject,
+                                    Sphere, Transform)
+from spectral.scene.types import Direction, Model, NonNegative, Positive, Vec3, described
 
 __all__ = ["Camera", "Background", "Render", "SceneInfo", "Scene", "Transform", "Sphere",
-           "Plane", "Box", "Prism", "Lens", "MeshObject", "SceneObject", "PointLight",
+           "Plane", "Box", "Prism", "Lens", "Halfspace", "MeshObject", "SceneObject",
+           "PointLight",
            "SpotLight", "DirectionalLight", "AreaLight", "BeamLight", "SceneLight"]
 
 
@@ -58,6 +59,11 @@ class Camera(Model):
     focus_distance_m: Positive | None = described(
         None, "A thin lens's distance to the plane in focus, along the view; default "
         "|look_at - eye|.", unit="m")
+    polariser_axis: Direction | None = described(
+        None, "A linear polariser in front of the camera, its axis along this world "
+        "direction (made perpendicular to each ray); it passes (I + Q)/2. With [render] "
+        "polarisation = true the camera sees the polarisation of what it looks at; without, "
+        "it passes half of everything.")
 
     @model_validator(mode="after")
     def _frame(self) -> "Camera":
@@ -142,6 +148,11 @@ class Render(Model):
     background: Background = described(Background(), "What escaping rays see.")
     photons: Annotated[int, Field(ge=0)] = described(
         0, "Photons traced by light tracing (integrator light or both); 0: 8 per pixel.")
+    polarisation: bool = described(
+        False, "Follow the polarisation of light: Stokes vectors per wavelength through the "
+        "Mueller matrices of every interface (the light tracer), measurement rows back from "
+        "the camera (Whitted). False: each interface averages s and p (unpolarised "
+        "Fresnel), polarisers pass half.")
 
 
 class SceneInfo(Model):

@@ -150,6 +150,17 @@ class Lens(_Object):
         return self.thickness - self.sag(self.r1) + self.sag(self.r2)
 
 
+class Halfspace(_Object):
+    """Everything on the side of the plane through ``point`` opposite ``normal``: a solid of
+    one flat face, so a single interface between two media (the medium above is the one
+    around it)."""
+
+    type: Literal["halfspace"] = described(..., "The shape.")
+    point: Vec3 = described((0.0, 0.0, 0.0), "A point of the boundary plane.", unit="m")
+    normal: Direction = described((0.0, 1.0, 0.0), "The outward normal: the solid lies on "
+                                  "the other side (any length, not zero).")
+
+
 class MeshObject(_Object):
     """A triangle mesh from a file (any format trimesh reads)."""
 
@@ -159,5 +170,5 @@ class MeshObject(_Object):
                              "false: flat faces.", eq="(6)")
 
 
-SceneObject = Annotated[Union[Sphere, Plane, Box, Prism, Lens, MeshObject],
+SceneObject = Annotated[Union[Sphere, Plane, Box, Prism, Lens, Halfspace, MeshObject],
                         Field(discriminator="type")]
