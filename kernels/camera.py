@@ -10,6 +10,10 @@ radial CDF.
 import warp as wp
 
 from kernels.codes import CAMERA_ORTHOGRAPHIC, CAMERA_THIN_LENS, FILTER_BOX
+from kernels.rng import (CAMERA_LENS_U, CAMERA_LENS_V, CAMERA_WAVELENGTH, PIXEL_ROT_LAMBDA,
+                         PIXEL_ROT_X, PIXEL_ROT_Y, PIXEL_SLOT, R2_A1, R2_A2, hash4, lattice1,
+                         rand01, stratified1)
+from kernels.spectra import sample_visible
 from kernels.structs import CameraK
 
 GAUSS_SIGMA = wp.constant(0.5)
@@ -59,3 +63,34 @@ def camera_ray(cam: CameraK, px: float, py: float, lens_u: float, lens_v: float)
         o = cam.eye + disk[0] * cam.right + disk[1] * cam.up
         return o, wp.normalize(focus_pt - o)
     return cam.eye, d
+
+
+@wp.func
+def camera_sample(cam: CameraK, seed: int, px: int, py: int, pixel: int, s: int, spp: int,
+                  rot_x: wp.uint32, rot_y: wp.uint32, rot_lambda: wp.uint32):
+    """Camera sample ``s`` of ``spp`` of pixel (px, py): (origin, direction, wavelengths).
+
+    Positions follow the R2 lattice rotated by (rot_x, rot_y); hero wavelengths are
+    stratified over the pixel's spp samples in an order permuted by ``rot_lambda``,
+    independently of the positions, so the wavelength a sample carries does not depend on
+    where in the pixel it lands. Every camera integrator draws its rays here.
+    """
+    off = filter_offset(cam.filter, lattice1(s, rot_x, R2_A1), lattice1(s, rot_y, R2_A2))
+    wl = sample_visible(stratified1(s, spp, rot_lambda, rand01(seed, pixel, s,
+                                                               CAMERA_WAVELENGTH)))
+    lens_u = float(0.5)
+    lens_v = float(0.5)
+    if cam.kind == CAMERA_THIN_LENS:
+        lens_u = rand01(seed, pixel, s, CAMERA_LENS_U)
+        lens_v = rand01(seed, pixel, s, CAMERA_LENS_V)
+    o, d = camera_ray(cam, float(px) + 0.5 + off[0], float(py) + 0.5 + off[1], lens_u, lens_v)
+    return o, d, wl
+
+
+@wp.func
+def pixel_rotations(seed: int, pixel: int):
+    """The pixel's constants of :func:`camera_sample`: lattice rotations x, y and the
+    wavelength order."""
+    return (hash4(seed, pixel, PIXEL_SLOT, PIXEL_ROT_X), hash4(seed, pixel, PIXEL_SLOT,
+                                                               PIXEL_ROT_Y),
+            hash4(seed, pixel, PIXEL_SLOT, PIXEL_ROT_LAMBDA))

@@ -86,6 +86,8 @@ EVENT_NAMES = ("reflect", "refract", "tir", "absorb", "escape")
 # Light tracing: which light paths a photon splats (kernels.light_trace)
 PHOTONS_ALL = 0          # every light → ... → diffuse → eye path (integrator "light")
 PHOTONS_CAUSTIC = 1      # only paths with >= 1 event before the diffuse hit ("both")
+PHOTONS_DELTA_CAUSTIC = 2  # those, from the delta lights alone ("path+light": the path
+                           # tracer finds an area light's light through glass itself)
 
 # Fixed sizes
 N_HERO = 4           # wavelengths per camera sample or photon (Wilkie et al. 2014)

@@ -19,18 +19,24 @@ eq. (11): the Kr and Kt terms):
 
 Weights are the branches' throughputs: the incoming throughput ``thr`` times each factor,
 multiplied in one fixed order, so an integrator that passes ``thr = 1`` gets the factors
-themselves (the light tracer's branch probabilities).
+themselves. An integrator that follows one branch (the light tracer, the path tracer) picks
+it with :func:`follow_event`, in proportion to those factors.
 """
 
 import warp as wp
 
-from kernels.codes import EVENT_ABSORB, EVENT_REFLECT, EVENT_SPLIT, EVENT_TIR
+from kernels.codes import EVENT_ABSORB, EVENT_REFLECT, EVENT_SPLIT, EVENT_TIR, N_HERO
 from kernels.optics import fresnel4, is_dispersive, reflect_dir, refract_dir
 from kernels.rng import STREAM_LOBE, event_rand
+from kernels.sampling import power_lobe
 from kernels.scene_query import (Hit, incident_normals, material_ior4, media_beyond,
                                  medium_top, mirror_reflectance4, spawn_point)
-from kernels.spectra import Wavelengths
+from kernels.spectra import Wavelengths, terminate_secondary, with_terminated
 from kernels.structs import MaterialK, SceneK
+
+
+BRANCH_REFLECTED = wp.constant(1)   # what choose_branch picks (0: absorbed)
+BRANCH_TRANSMITTED = wp.constant(2)
 
 
 @wp.struct
@@ -60,16 +66,7 @@ class SurfaceEvent:
 def frost_lobe(t: wp.vec3, frost: float, u1: float, u2: float) -> wp.vec3:
     """Diffuse (frosted, milky) refraction: a cosine-power lobe around the ideal direction
     t with exponent 2/frost² (frost ≈ the lobe's angular width in radians)."""
-    e = 2.0 / (frost * frost)
-    cos_t = wp.pow(u1, 1.0 / (e + 1.0))
-    sin_t = wp.sqrt(wp.max(0.0, 1.0 - cos_t * cos_t))
-    phi = 2.0 * wp.pi * u2
-    a = wp.vec3(1.0, 0.0, 0.0)
-    if wp.abs(t[0]) > 0.9:
-        a = wp.vec3(0.0, 1.0, 0.0)
-    b1 = wp.normalize(wp.cross(t, a))
-    b2 = wp.cross(t, b1)
-    return wp.normalize(t * cos_t + b1 * (sin_t * wp.cos(phi)) + b2 * (sin_t * wp.sin(phi)))
+    return power_lobe(t, 2.0 / (frost * frost), u1, u2)
 
 
 @wp.func
@@ -180,3 +177,46 @@ def surface_event(sc: SceneK, hit: Hit, d: wp.vec3, media: wp.vec4i, count: int,
     if m.frost > 0.0 and lobes != 0:
         ev.t_d = frosted(sc, m, ev, t_dir, seed, pixel, sample, branch)
     return ev
+
+
+@wp.func
+def choose_branch(ev: SurfaceEvent, wl: Wavelengths, u: float):
+    """Which of the event's branches a photon takes (BRANCH_REFLECTED: mirror or Fresnel
+    reflection, same direction; BRANCH_TRANSMITTED; 0 absorbed), with the probability of its
+    factor averaged over the wavelengths carried; and that probability."""
+    if ev.sheet != 0:   # one branch: always taken, its factor in the weight (no variance)
+        return BRANCH_TRANSMITTED, 1.0
+    nw = float(N_HERO)
+    if wl.terminated != 0:
+        nw = 1.0
+    p_mirror = ev.w_mirror
+    p_fres = ev.w_fresnel
+    p_trans = ev.w_trans
+    q_m = (p_mirror[0] + p_mirror[1] + p_mirror[2] + p_mirror[3]) / nw
+    q_f = (p_fres[0] + p_fres[1] + p_fres[2] + p_fres[3]) / nw
+    q_t = (p_trans[0] + p_trans[1] + p_trans[2] + p_trans[3]) / nw
+    if u < q_m + q_f:
+        return BRANCH_REFLECTED, q_m + q_f
+    if u < q_m + q_f + q_t:
+        return BRANCH_TRANSMITTED, q_t
+    return 0, 1.0
+
+
+@wp.func
+def follow_event(ev: SurfaceEvent, w: wp.vec4, wl: Wavelengths, media: wp.vec4i, mc: int,
+                 u: float):
+    """The branch :func:`choose_branch` picks; each wavelength's weight is corrected by its
+    own factor over the averaged probability, so every wavelength stays unbiased.
+    (which, probability, origin, direction, weight, media, count, wavelengths)."""
+    which, q = choose_branch(ev, wl, u)
+    if which == BRANCH_REFLECTED:  # mirror or Fresnel reflection: same medium
+        return which, q, ev.r_o, ev.r_d, wp.cw_mul(w, ev.w_mirror + ev.w_fresnel) / q, media, \
+            mc, wl
+    if which == BRANCH_TRANSMITTED:
+        wt = wp.cw_mul(w, ev.w_trans) / q
+        wl_t = wl
+        if ev.terminates != 0:
+            wt = terminate_secondary(wt)
+            wl_t = with_terminated(wl, 1)
+        return which, q, ev.t_o, ev.t_d, wt, ev.t_media, ev.t_count, wl_t
+    return which, q, ev.r_o, ev.r_d, w, media, mc, wl

@@ -22,25 +22,24 @@ a CPU launch runs its threads in order, so the result is reproducible.
 import warp as wp
 
 from kernels.codes import (BEAM_SLIT, CAMERA_ORTHOGRAPHIC, LIGHT_BEAM, LIGHT_POINT, LIGHT_RECT,
-                           LIGHT_SPHERE, LIGHT_SPOT, N_HERO, PHOTONS_ALL)
-from kernels.interface import SurfaceEvent, surface_event
+                           LIGHT_SPHERE, LIGHT_SPOT, N_HERO, PHOTONS_ALL, PHOTONS_CAUSTIC)
+from kernels.interface import (BRANCH_REFLECTED, BRANCH_TRANSMITTED, SurfaceEvent,
+                               follow_event, surface_event)
 from kernels.polarisation import frame_for
 from kernels.polarised import (BRANCH_FRESNEL, BRANCH_MIRROR, BRANCH_TRANS, scale_rows,
                                stokes_through, unpolarised_rows, weights_of)
 from kernels.geometry import abs3, gamma
+from kernels.sampling import basis_around, cosine_hemisphere, uniform_sphere
 from kernels.rng import PHOTON_BOUNCE, PHOTON_EMIT, rand01
 from kernels.scene_query import (absorption4, intersect_scene, max4, medium_top,
                                  shadow_transmittance, spawn_point, surface_colour)
 from kernels.shading import phong_cos_p, retro_cos_p
-from kernels.spectra import (LAMBDA_MIN, N_LAMBDA, Wavelengths, cmf_at, companion_u,
-                             make_wavelengths, spectrum4, terminate_secondary,
-                             with_terminated)
+from kernels.spectra import (LAMBDA_MIN, N_LAMBDA, Wavelengths, carried_unit, cmf_at,
+                             companion_u, make_wavelengths, spectrum4)
 from kernels.structs import CameraK, LightK, MaterialK, SceneK
 
 wp.set_module_options({"enable_backward": False})  # no gradients of a render
 
-BRANCH_REFLECTED = wp.constant(1)   # what choose_branch picks (0: absorbed)
-BRANCH_TRANSMITTED = wp.constant(2)
 PHOTON_SAMPLE = wp.constant(-1)  # the sample slot of a photon's surface events (kernels.rng)
 
 
@@ -73,32 +72,6 @@ def sample_photon_wavelengths(sc: SceneK, light: int, u: float) -> Wavelengths:
         lam[i] = l
         pdf[i] = p
     return make_wavelengths(lam, pdf)
-
-
-@wp.func
-def uniform_sphere(u1: float, u2: float) -> wp.vec3:
-    z = 1.0 - 2.0 * u1
-    r = wp.sqrt(wp.max(0.0, 1.0 - z * z))
-    phi = 2.0 * wp.pi * u2
-    return wp.vec3(r * wp.cos(phi), z, r * wp.sin(phi))
-
-
-@wp.func
-def basis_around(n: wp.vec3):
-    a = wp.vec3(1.0, 0.0, 0.0)
-    if wp.abs(n[0]) > 0.9:
-        a = wp.vec3(0.0, 1.0, 0.0)
-    b1 = wp.normalize(wp.cross(n, a))
-    return b1, wp.cross(n, b1)
-
-
-@wp.func
-def cosine_hemisphere(n: wp.vec3, u1: float, u2: float) -> wp.vec3:
-    r = wp.sqrt(u1)
-    phi = 2.0 * wp.pi * u2
-    b1, b2 = basis_around(n)
-    return wp.normalize(b1 * (r * wp.cos(phi)) + b2 * (r * wp.sin(phi))
-                        + n * wp.sqrt(wp.max(0.0, 1.0 - u1)))
 
 
 @wp.func
@@ -230,49 +203,6 @@ def choose_light(sc: SceneK, u: float):
 
 
 @wp.func
-def choose_branch(ev: SurfaceEvent, wl: Wavelengths, u: float):
-    """Which of the event's branches a photon takes (BRANCH_REFLECTED: mirror or Fresnel
-    reflection, same direction; BRANCH_TRANSMITTED; 0 absorbed), with the probability of its
-    factor averaged over the wavelengths carried; and that probability."""
-    if ev.sheet != 0:   # one branch: always taken, its factor in the weight (no variance)
-        return BRANCH_TRANSMITTED, 1.0
-    nw = float(N_HERO)
-    if wl.terminated != 0:
-        nw = 1.0
-    p_mirror = ev.w_mirror
-    p_fres = ev.w_fresnel
-    p_trans = ev.w_trans
-    q_m = (p_mirror[0] + p_mirror[1] + p_mirror[2] + p_mirror[3]) / nw
-    q_f = (p_fres[0] + p_fres[1] + p_fres[2] + p_fres[3]) / nw
-    q_t = (p_trans[0] + p_trans[1] + p_trans[2] + p_trans[3]) / nw
-    if u < q_m + q_f:
-        return BRANCH_REFLECTED, q_m + q_f
-    if u < q_m + q_f + q_t:
-        return BRANCH_TRANSMITTED, q_t
-    return 0, 1.0
-
-
-@wp.func
-def follow_event(ev: SurfaceEvent, w: wp.vec4, wl: Wavelengths, media: wp.vec4i, mc: int,
-                 u: float):
-    """The branch :func:`choose_branch` picks; each wavelength's weight is corrected by its
-    own factor over the averaged probability, so every wavelength stays unbiased.
-    (which, probability, origin, direction, weight, media, count, wavelengths)."""
-    which, q = choose_branch(ev, wl, u)
-    if which == BRANCH_REFLECTED:  # mirror or Fresnel reflection: same medium
-        return which, q, ev.r_o, ev.r_d, wp.cw_mul(w, ev.w_mirror + ev.w_fresnel) / q, media, \
-            mc, wl
-    if which == BRANCH_TRANSMITTED:
-        wt = wp.cw_mul(w, ev.w_trans) / q
-        wl_t = wl
-        if ev.terminates != 0:
-            wt = terminate_secondary(wt)
-            wl_t = with_terminated(wl, 1)
-        return which, q, ev.t_o, ev.t_d, wt, ev.t_media, ev.t_count, wl_t
-    return which, q, ev.r_o, ev.r_d, w, media, mc, wl
-
-
-@wp.func
 def photon_stokes(sc: SceneK, ev: SurfaceEvent, material: int, which: int, q: float,
                   d_in: wp.vec3, d_out: wp.vec3, S: wp.mat44, x: wp.vec3, wl: Wavelengths):
     """A polarised photon's Stokes vectors (one row a wavelength) through the branch it took,
@@ -301,7 +231,9 @@ def photon_stokes(sc: SceneK, ev: SurfaceEvent, material: int, which: int, q: fl
 
 @wp.func
 def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o0: wp.vec3,
-                      d0: wp.vec3, w0: wp.vec4, wl0: Wavelengths, k: int, mode: int) -> int:
+                      d0: wp.vec3, w0: wp.vec4, wl0: Wavelengths, k: int, direct: int) -> int:
+    """Follow photon k from o0 along d0, splatting at each diffuse or glossy surface it
+    meets (the first one too where ``direct`` is 1); the rays cast."""
     o = o0
     d = d0
     w = w0
@@ -326,12 +258,9 @@ def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o
         m = sc.materials[hit.material]
         # The branch factors of the surface event (thr = 1 on the wavelengths still carried)
         # are the probabilities of its events, one chosen by their mean over λ.
-        unit = wp.vec4(1.0)
-        if wl.terminated != 0:
-            unit = wp.vec4(1.0, 0.0, 0.0, 0.0)
-        ev = surface_event(sc, hit, d, media, mc, wl, unit, sc.seed, k, PHOTON_SAMPLE, depth,
+        ev = surface_event(sc, hit, d, media, mc, wl, carried_unit(wl), sc.seed, k, PHOTON_SAMPLE, depth,
                            1)
-        if (m.kd > 0.0 or m.ks > 0.0 or m.retro > 0.0) and (mode == PHOTONS_ALL or depth > 0):
+        if (m.kd > 0.0 or m.ks > 0.0 or m.retro > 0.0) and (direct != 0 or depth > 0):
             rays += deposit(sc, cam, film, m, hit.p, hit.err, ev.ng, ev.ns, -d, hit.uv, lam, w)
         d_in = d
         which, q, o, d, w, media, mc, wl_next = follow_event(
@@ -371,5 +300,8 @@ def trace_photons(sc: SceneK, cam: CameraK, first: int, n_total: int, mode: int,
     for i in range(N_HERO):
         if wl.pdf[i] > 0.0:
             w[i] = g * L.scale * S[i] / (wl.pdf[i] * p_light * float(n_total))
-    rays = trace_photon_path(sc, cam, film, o, d, w, wl, k, mode)
+    # What a camera integrator beside this track does not see directly, photons splat at
+    # once: everything (light alone), or a beam, which Whitted does not shade ("both").
+    direct = int(mode == PHOTONS_ALL or (mode == PHOTONS_CAUSTIC and L.kind == LIGHT_BEAM))
+    rays = trace_photon_path(sc, cam, film, o, d, w, wl, k, direct)
     out_rays[tid] = rays

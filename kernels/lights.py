@@ -5,13 +5,15 @@ light's "I" of eq. (2) at the point as a spectrum over the four wavelengths: wha
 Kd·cos θ and Ks·cos^p α. Point and spot lights give I·S(λ)·falloff (radiant intensity;
 falloff 1/d² by default, eq. (5)'s 1/(R + k) as an option); a directional light gives its
 irradiance; area lights give L·cos θ_l·A/d² per sample (one sample of N, divided by N), so a
-surface with kd = ρ/π has the Lambertian radiance ρ·E/π.
+surface with kd = ρ/π has the Lambertian radiance ρ·E/π. A path tracer also needs the
+density each area-light point was drawn with, to weigh it against BSDF sampling, and the
+irradiance inside a beam (:func:`beam_irradiance`).
 """
 
 import warp as wp
 
-from kernels.codes import (ATTEN_EQ5, LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_RECT, LIGHT_SPHERE,
-                           LIGHT_SPOT)
+from kernels.codes import (ATTEN_EQ5, BEAM_SLIT, LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_RECT,
+                           LIGHT_SPHERE, LIGHT_SPOT)
 from kernels.shading import light_falloff
 from kernels.spectra import spectrum4
 from kernels.structs import LightK, SceneK
@@ -40,12 +42,23 @@ def stratum(k: int, n: int, u1: float, u2: float) -> wp.vec2:
 def sample_light(sc: SceneK, L: LightK, p: wp.vec3, eye_dist: float, k: int, u1: float,
                  u2: float, lam: wp.vec4):
     """Sample k of light L seen from p: (l, dist, I(λ)); I = 0 when nothing arrives."""
+    l, dist, I, pdf = sample_light_at(sc, L, p, eye_dist, stratum(k, L.samples, u1, u2),
+                                      L.samples, lam)
+    return l, dist, I
+
+
+@wp.func
+def sample_light_at(sc: SceneK, L: LightK, p: wp.vec3, eye_dist: float, st: wp.vec2, n: int,
+                    lam: wp.vec4):
+    """Light L seen from p at the point ``st`` of its unit square, as one of n samples:
+    (l, dist, I(λ), pdf); ``pdf`` is the solid-angle density at p with which an area light's
+    point was drawn (d²/(cos θ_l·A)), 0 for the delta lights no BSDF sample can reach."""
     S = spectrum4(sc.spectra, L.spectrum, lam) * L.scale
     if L.kind == LIGHT_DIRECTIONAL:
         f = float(1.0)  # no distance to the sun; eq. (5) still divides by R + k
         if sc.atten_mode == ATTEN_EQ5:
             f = light_falloff(sc.atten_mode, 0.0, eye_dist, sc.eq5_k)
-        return -L.direction, 1.0e30, S * f
+        return -L.direction, 1.0e30, S * f, 0.0
     if L.kind == LIGHT_POINT or L.kind == LIGHT_SPOT:
         to = L.position - p
         dist = wp.length(to)
@@ -53,11 +66,10 @@ def sample_light(sc: SceneK, L: LightK, p: wp.vec3, eye_dist: float, k: int, u1:
         f = light_falloff(sc.atten_mode, dist, eye_dist, sc.eq5_k)
         if L.kind == LIGHT_SPOT:
             f = f * spot_factor(L, l)
-        return l, dist, S * f
+        return l, dist, S * f, 0.0
     q = wp.vec3(0.0)
     nl = wp.vec3(0.0)
     area = float(0.0)
-    st = stratum(k, L.samples, u1, u2)
     if L.kind == LIGHT_RECT:
         q = L.position + st[0] * L.u + st[1] * L.v
         c = wp.cross(L.u, L.v)
@@ -75,9 +87,48 @@ def sample_light(sc: SceneK, L: LightK, p: wp.vec3, eye_dist: float, k: int, u1:
     l = to / wp.max(dist, 1.0e-12)
     cos_l = -wp.dot(l, nl)
     if cos_l <= 0.0:
-        return l, dist, wp.vec4(0.0)
-    g = cos_l * area / (wp.max(dist * dist, 1.0e-12) * float(L.samples))
-    return l, dist, S * g
+        return l, dist, wp.vec4(0.0), 0.0
+    d2 = wp.max(dist * dist, 1.0e-12)
+    g = cos_l * area / (d2 * float(n))
+    return l, dist, S * g, d2 / (cos_l * area)
+
+
+@wp.func
+def area_light_pdf(L: LightK, cos_l: float, dist: float) -> float:
+    """The solid-angle density :func:`sample_light_at` draws a point of area light L with,
+    seen at distance ``dist`` and cosine ``cos_l`` on the light: d²/(cos θ_l·A)."""
+    area = float(0.0)
+    if L.kind == LIGHT_RECT:
+        area = wp.length(wp.cross(L.u, L.v))
+    elif L.kind == LIGHT_SPHERE:
+        area = 4.0 * wp.pi * L.radius * L.radius
+    if cos_l <= 0.0 or area <= 0.0:
+        return 0.0
+    return dist * dist / (cos_l * area)
+
+
+@wp.func
+def beam_irradiance(sc: SceneK, L: LightK, p: wp.vec3, lam: wp.vec4):
+    """A beam seen from p: (l = −direction, distance back to the beam's start, E⊥(λ)), the
+    irradiance across the beam (power over its cross-section) where p lies inside it."""
+    rel = p - L.position
+    along = wp.dot(rel, L.direction)
+    perp = rel - along * L.direction
+    inside = along > 0.0
+    area = float(0.0)
+    if L.shape == BEAM_SLIT:
+        wu = wp.length(L.u)
+        wv = wp.length(L.v)
+        area = wu * wv
+        if wp.abs(wp.dot(perp, L.u)) > 0.5 * wu * wu or wp.abs(wp.dot(perp, L.v)) > 0.5 * wv * wv:
+            inside = False
+    else:
+        area = wp.pi * L.radius * L.radius
+        if wp.length(perp) > L.radius:
+            inside = False
+    if not inside or area <= 0.0:
+        return -L.direction, 0.0, wp.vec4(0.0)
+    return -L.direction, along, spectrum4(sc.spectra, L.spectrum, lam) * (L.scale / area)
 
 
 @wp.func

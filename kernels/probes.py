@@ -2,15 +2,15 @@
 
 import warp as wp
 
+from kernels.bsdf import lobe_albedos, sample_smooth, smooth_f, smooth_pdf
 from kernels.geometry import hit_lens, hit_prism, hit_sphere, no_hit
-from kernels.interface import SurfaceEvent, surface_event
-from kernels.light_trace import follow_event
+from kernels.interface import SurfaceEvent, follow_event, surface_event
 from kernels.optics import fresnel_conductor, fresnel_dielectric, ior_at, refract_dir
 from kernels.rng import event_dims, event_rand, light_index
 from kernels.scene_query import intersect_scene
 from kernels.shading import reflection_model
 from kernels.spectra import make_wavelengths, sample_wavelengths, visible_pdf
-from kernels.structs import SceneK
+from kernels.structs import MaterialK, SceneK
 
 
 @wp.kernel
@@ -127,3 +127,21 @@ def probe_event_dims(stream: wp.array(dtype=int), branch: wp.array(dtype=int),
     index = light_index(light[i], k[i], axis[i])
     dims[i] = event_dims(stream[i], branch[i], index)
     u[i] = event_rand(0, 0, 0, stream[i], branch[i], index)
+
+
+@wp.kernel
+def probe_smooth(m: MaterialK, C: wp.vec4, ns: wp.vec3, wo: wp.vec3,
+                 u: wp.array(dtype=wp.vec3), wi_in: wp.array(dtype=wp.vec3),
+                 wi: wp.array(dtype=wp.vec3), weight: wp.array(dtype=wp.vec4),
+                 f_in: wp.array(dtype=wp.vec4), pdf_in: wp.array(dtype=float)):
+    """The smooth BSDF: a sample from u (its direction and f·cos/pdf), and f and the pdf
+    at the given directions wi_in."""
+    i = wp.tid()
+    q = lobe_albedos(m, C, 0)
+    w = sample_smooth(m, q, ns, wo, u[i][0], u[i][1], u[i][2])
+    wi[i] = w
+    pdf = smooth_pdf(m, q, ns, w, wo)
+    if pdf > 0.0:
+        weight[i] = smooth_f(m, C, ns, w, wo) * (wp.max(wp.dot(ns, w), 0.0) / pdf)
+    f_in[i] = smooth_f(m, C, ns, wi_in[i], wo)
+    pdf_in[i] = smooth_pdf(m, q, ns, wi_in[i], wo)

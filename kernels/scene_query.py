@@ -1,5 +1,5 @@
 """Scene queries shared by every integrator: closest hit, shadow transmittance, surface
-colour, indices of refraction of the media on both sides of an interface.
+colour, indices of refraction of the media on both sides of an interface, the background.
 """
 
 import warp as wp
@@ -9,9 +9,9 @@ from kernels.geometry import (MISS, SurfHit, abs3, gamma, hit_box, hit_lens, hit
                               sphere_uv)
 from kernels.optics import fresnel_conductor, ior_at
 from kernels.spectra import spectrum4, spectrum_at
-from kernels.codes import (FACE_CLOSED, FACE_SMOOTH, MAX_MEDIA, SHAPE_BOX, SHAPE_HALFSPACE,
-                           SHAPE_LENS,
-                           SHAPE_PLANE, SHAPE_PRISM, SHAPE_SPHERE, TEX_CHECKER, TEX_IMAGE)
+from kernels.codes import (BG_CONSTANT, BG_IMAGE, FACE_CLOSED, FACE_SMOOTH, MAX_MEDIA,
+                           SHAPE_BOX, SHAPE_HALFSPACE, SHAPE_LENS, SHAPE_PLANE, SHAPE_PRISM,
+                           SHAPE_SPHERE, TEX_CHECKER, TEX_IMAGE)
 from kernels.structs import MaterialK, SceneK, ShapeK
 
 MAX_SHADOW_CROSSINGS = wp.constant(16)
@@ -389,3 +389,18 @@ def mirror_reflectance4(sc: SceneK, m: MaterialK, cos_i: float, n_out: wp.vec4,
                    mirror_reflectance(sc, m, cos_i, n_out[1], lam[1]),
                    mirror_reflectance(sc, m, cos_i, n_out[2], lam[2]),
                    mirror_reflectance(sc, m, cos_i, n_out[3], lam[3]))
+
+
+@wp.func
+def background(sc: SceneK, d: wp.vec3, lam: wp.vec4) -> wp.vec4:
+    """What a ray escaping the scene sees: black, a constant spectrum, or an
+    equirectangular image (+y up, u = 0.5 looking down −z)."""
+    if sc.bg_kind == BG_CONSTANT:
+        return spectrum4(sc.spectra, sc.bg_spec, lam) * sc.bg_scale
+    if sc.bg_kind == BG_IMAGE:
+        u = 0.5 + wp.atan2(d[0], -d[2]) / (2.0 * wp.pi)
+        v = wp.acos(wp.clamp(d[1], -1.0, 1.0)) / wp.pi
+        rgb = image_rgb(sc, sc.bg_image, u, v)
+        return wp.cw_mul(rgb_spectrum(sc, rgb, lam), spectrum4(sc.spectra, sc.d65, lam)) \
+            * sc.bg_scale
+    return wp.vec4(0.0)

@@ -121,6 +121,14 @@ def with_terminated(wl: Wavelengths, terminated: int) -> Wavelengths:
 
 
 @wp.func
+def carried_unit(wl: Wavelengths) -> wp.vec4:
+    """1 for each wavelength still carried: all four, or the hero alone once terminated."""
+    if wl.terminated != 0:
+        return wp.vec4(1.0, 0.0, 0.0, 0.0)
+    return wp.vec4(1.0)
+
+
+@wp.func
 def terminate_secondary(w: wp.vec4) -> wp.vec4:
     """Drop the companions, the hero keeps N_HERO times its weight (pbrt-v4's
     TerminateSecondary, with the 1/N of the estimate folded into the weight)."""

@@ -16,44 +16,26 @@ weight multiplied by 4 (pbrt-v4's TerminateSecondary); reflected branches keep a
 
 import warp as wp
 
-from kernels.camera import camera_ray, filter_offset
-from kernels.codes import (BG_CONSTANT, BG_IMAGE, CAMERA_THIN_LENS, LIGHT_RECT, LIGHT_SPHERE,
-                           N_HERO)
+from kernels.camera import camera_sample, pixel_rotations
+from kernels.codes import LIGHT_RECT, LIGHT_SPHERE, N_HERO
 from kernels.interface import SurfaceEvent, surface_event
 from kernels.polarisation import frame_for
 from kernels.polarised import (BRANCH_TRANS, rows_through, scale_rows, unpolarised_rows,
                                weights_of)
 from kernels.lights import light_samples, sample_light
-from kernels.rng import (CAMERA_LENS_U, CAMERA_LENS_V, CAMERA_WAVELENGTH, PIXEL_ROT_LAMBDA,
-                         PIXEL_ROT_X, PIXEL_ROT_Y, PIXEL_SLOT, R2_A1, R2_A2, STREAM_LIGHT,
-                         event_rand, hash4, lattice1, light_index, rand01, stratified1)
-from kernels.scene_query import (Hit, absorption4, image_rgb, incident_normals, intersect_scene,
-                                 max4, medium_top, rgb_spectrum, spawn_point,
+from kernels.rng import STREAM_LIGHT, event_rand, light_index
+from kernels.scene_query import (Hit, absorption4, background, incident_normals,
+                                 intersect_scene, max4, medium_top, spawn_point,
                                  shadow_transmittance, surface_colour)
 from kernels.shading import reflection_model, retro_cos_p
-from kernels.spectra import (Wavelengths, radiance_to_xyz, sample_visible, spectrum4,
-                             terminate_secondary, with_terminated)
+from kernels.spectra import (Wavelengths, radiance_to_xyz, spectrum4, terminate_secondary,
+                             with_terminated)
 from kernels.structs import CameraK, MaterialK, SceneK
 
 # No gradients are taken of a render: skip the adjoint kernels (shorter compiles).
 wp.set_module_options({"enable_backward": False})
 
 STACK = wp.constant(24)  # depth-first: a dielectric tree needs depth + 1 entries
-
-
-@wp.func
-def background(sc: SceneK, d: wp.vec3, lam: wp.vec4) -> wp.vec4:
-    """What a ray escaping the scene sees: black, a constant spectrum, or an
-    equirectangular image (+y up, u = 0.5 looking down −z)."""
-    if sc.bg_kind == BG_CONSTANT:
-        return spectrum4(sc.spectra, sc.bg_spec, lam) * sc.bg_scale
-    if sc.bg_kind == BG_IMAGE:
-        u = 0.5 + wp.atan2(d[0], -d[2]) / (2.0 * wp.pi)
-        v = wp.acos(wp.clamp(d[1], -1.0, 1.0)) / wp.pi
-        rgb = image_rgb(sc, sc.bg_image, u, v)
-        return wp.cw_mul(rgb_spectrum(sc, rgb, lam), spectrum4(sc.spectra, sc.d65, lam)) \
-            * sc.bg_scale
-    return wp.vec4(0.0)
 
 
 @wp.func
@@ -260,21 +242,15 @@ def camera_rows(cam: CameraK, d: wp.vec3):
 def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: int,
                    s1: int, spp: int, out_xyz: wp.array(dtype=wp.vec3),
                    out_rays: wp.array(dtype=int)):
-    """XYZ sums over samples [s0, s1) of spp of the pixels of one tile (a thread a pixel).
-
-    Positions follow the R2 lattice; hero wavelengths are stratified over the pixel's spp
-    samples in an order permuted independently of the positions, so the wavelength a sample
-    carries does not depend on where in the pixel it lands.
-    """
+    """XYZ sums over samples [s0, s1) of spp of the pixels of one tile (a thread a pixel),
+    each sample from :func:`kernels.camera.camera_sample`."""
     tid = wp.tid()
     px = x0 + tid % tile_w
     py = y0 + tid / tile_w
     if px >= cam.width or py >= cam.height:
         return
     pixel = py * cam.width + px
-    rot1 = hash4(sc.seed, pixel, PIXEL_SLOT, PIXEL_ROT_X)
-    rot2 = hash4(sc.seed, pixel, PIXEL_SLOT, PIXEL_ROT_Y)
-    rotl = hash4(sc.seed, pixel, PIXEL_SLOT, PIXEL_ROT_LAMBDA)
+    rot1, rot2, rotl = pixel_rotations(sc.seed, pixel)
     acc = wp.vec3(0.0)
     rays = int(0)
     so = wp.zeros(shape=STACK, dtype=wp.vec3)
@@ -286,16 +262,7 @@ def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: 
     srow = wp.zeros(shape=STACK, dtype=wp.mat44)
     sx = wp.zeros(shape=STACK, dtype=wp.vec3)
     for s in range(s0, s1):
-        off = filter_offset(cam.filter, lattice1(s, rot1, R2_A1), lattice1(s, rot2, R2_A2))
-        wl = sample_visible(stratified1(s, spp, rotl,
-                                        rand01(sc.seed, pixel, s, CAMERA_WAVELENGTH)))
-        lens_u = float(0.5)
-        lens_v = float(0.5)
-        if cam.kind == CAMERA_THIN_LENS:
-            lens_u = rand01(sc.seed, pixel, s, CAMERA_LENS_U)
-            lens_v = rand01(sc.seed, pixel, s, CAMERA_LENS_V)
-        o, d = camera_ray(cam, float(px) + 0.5 + off[0], float(py) + 0.5 + off[1], lens_u,
-                          lens_v)
+        o, d, wl = camera_sample(cam, sc.seed, px, py, pixel, s, spp, rot1, rot2, rotl)
         row, x = camera_rows(cam, d)
         L, r = trace_whitted(sc, o, d, wl, pixel, s, row, x, so, sd, st, smed, sint, slen,
                              srow, sx)

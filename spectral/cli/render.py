@@ -18,6 +18,7 @@ from spectral.cli.registry import command
 from spectral.errors import UserError
 from spectral.render import render
 from spectral.render.animation import render_animation
+from spectral.render.plan import INTEGRATORS
 from spectral.render.output import (EXR_CHANNELS, FORMATS, OutputError, check_destination,
                                     check_destinations, output_paths)
 from spectral.scene import load_scene
@@ -98,10 +99,13 @@ def _add(p: argparse.ArgumentParser) -> None:
     p.add_argument("--exposure", type=parse_exposure, default=None, metavar="STOPS|auto",
                    help="exposure of the PNG in stops, or auto (the 99th percentile of the "
                         "lit pixels' luminance just below white); default the scene's")
-    p.add_argument("--integrator", choices=["whitted", "light", "both"], default=None,
-                   help="backward (whitted), forward (light) or both; default from the scene")
+    p.add_argument("--integrator", choices=INTEGRATORS, default=None,
+                   help="backward (whitted), forward (light), both, path tracing (path), or "
+                        "path tracing with the light tracer's caustics (path+light); default "
+                        "from the scene")
     p.add_argument("--photons", type=int,
-                   help="photons for light tracing (integrator light or both), < 2^31")
+                   help="photons for light tracing (integrator light, both or path+light), "
+                        "< 2^31")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     g = p.add_argument_group("distributed renders, animations and checkpoints")
     g.add_argument("--distributed", action="store_true",

@@ -23,7 +23,7 @@ from kernels import structs as K
 from spectral.device.assets import read_image
 from spectral.device.meshes import pack_meshes
 from spectral.device.runtime import wp
-from spectral.device.tables import (SpectrumTableBuilder, image_tables, light_power,
+from spectral.device.tables import (SpectrumTableBuilder, image_tables, photon_power,
                                     light_sampling_tables)
 from spectral.errors import SceneError
 from spectral.geometry.camera import camera_frame
@@ -50,7 +50,7 @@ class PackedScene:
     keep: list = field(default_factory=list)  # owners of device memory (mesh, arrays)
     n_triangles: int = 0
     spectra: SpectrumTableBuilder | None = None
-    emitted_power: float = 0.0        # Y-weighted power of all lights, for forward tracing
+    emitted_power: float = 0.0        # Y-weighted power the photons carry (forward tracing)
     object_materials: dict = field(default_factory=dict)  # object index → material index
 
 
@@ -266,8 +266,10 @@ def _settings(sc, r, seed) -> None:
 
 
 def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = None,
-               height: int | None = None, seed: int | None = None) -> PackedScene:
-    """Build the kernels' view of ``loaded`` on ``device``."""
+               height: int | None = None, seed: int | None = None,
+               delta_photons: bool = False) -> PackedScene:
+    """Build the kernels' view of ``loaded`` on ``device``; with ``delta_photons`` photons
+    leave from the delta lights alone (integrator ``path+light``)."""
     model, r = loaded.model, loaded.model.render
     width, height = width or r.width, height or r.height
     pk, sc, keep = _Packer(loaded, device), K.SceneK(), []
@@ -281,7 +283,8 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
     frame = camera_frame(model.camera, width, height)
     sc.cam_media, sc.cam_media_count = media_around(model, pk.object_materials, frame.eye)
     _tables(pk, sc, r)
-    cdfs, pick = light_sampling_tables(pk.spectra.rows, lights, list(model.lights))
+    cdfs, pick = light_sampling_tables(pk.spectra.rows, lights, list(model.lights),
+                                       delta_photons)
     sc.light_cdf = wp.array(cdfs, dtype=float, device=device)   # float64 in the twin
     sc.light_pick = wp.array(pick, dtype=float, device=device)
     sc.shapes = wp.array(shapes or [K.ShapeK()], dtype=K.ShapeK, device=device)
@@ -294,7 +297,7 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
     sc.cmf_norm = float(CMF_Y_INTEGRAL)  # ∫ȳ dλ: a flat unit spectrum has Y = 1
     sc.tex_rgb, sc.tex_info = image_tables(pk.images, device)
     _settings(sc, r, seed)
-    power = float(sum(light_power(m) for m in model.lights))
+    power = float(sum(photon_power(m, delta_photons) for m in model.lights))
     return PackedScene(sc, camera_struct(frame, r.filter, model.camera.polariser_axis), width,
                        height, device, keep, n_tri,
                        pk.spectra, power, dict(pk.object_materials))

@@ -51,9 +51,18 @@ def light_power(light) -> float:
     return 0.0
 
 
-def light_sampling_tables(rows: list[np.ndarray], lights: list, models: list):
+def photon_power(light, delta_only: bool = False) -> float:
+    """The power a light's photons carry: :func:`light_power`, or with ``delta_only`` 0 for
+    the area lights (whose light a path tracer beside the photons finds on its own)."""
+    if delta_only and isinstance(light, AreaLight):
+        return 0.0
+    return light_power(light)
+
+
+def light_sampling_tables(rows: list[np.ndarray], lights: list, models: list,
+                          delta_only: bool = False):
     """Per-light wavelength CDFs ∝ S(λ)·(x̄ + ȳ + z̄)(λ) over 1 nm bins, and the CDF for
-    picking a light in proportion to its power (forward tracing)."""
+    picking a light in proportion to its photon power (forward tracing)."""
     cmf = cmf_table().sum(axis=1)
     cdfs = np.zeros((max(len(lights), 1), S.N_WAVELENGTHS), np.float64)
     for i, L in enumerate(lights):
@@ -61,7 +70,7 @@ def light_sampling_tables(rows: list[np.ndarray], lights: list, models: list):
         bins = 0.5 * (f[1:] + f[:-1])
         total = bins.sum()
         cdfs[i, 1:] = np.cumsum(bins) / total if total > 0 else np.linspace(0, 1, len(bins))
-    power = np.array([light_power(m) for m in models] or [0.0])
+    power = np.array([photon_power(m, delta_only) for m in models] or [0.0])
     pick = np.concatenate([[0.0], np.cumsum(power)])
     pick = pick / pick[-1] if pick[-1] > 0 else pick
     return cdfs, pick

@@ -1,7 +1,7 @@
 """``spectral.render``: render what a scene says, with keyword overrides.
 
-One function for every kind of render: the scene's integrator (Whitted, light tracing or
-both), on local threads or on Dask, checkpointed, timed or interruptible; all of them build
+One function for every kind of render: the scene's integrator (Whitted, light tracing, both,
+path tracing, or path tracing with light tracing's caustics), on local threads or on Dask, checkpointed, timed or interruptible; all of them build
 a :class:`~spectral.render.plan.RenderPlan` and run it through the one loop of
 :mod:`spectral.render.driver`.
 """
@@ -17,8 +17,8 @@ from spectral.render.checkpoint import Checkpointer, read_checkpoint, scene_hash
 from spectral.render.driver import Bars, Budget, StopSignal, drive
 from spectral.render.executors import DaskExecutor, ThreadExecutor, make_job
 from spectral.render.film import Progress
-from spectral.render.plan import (INTEGRATORS, PHOTON_BATCH, TILE, auto_tile,
-                                  default_photons, make_plan, passes)
+from spectral.render.plan import (CAMERA_TRACK, INTEGRATORS, PHOTON_BATCH, PHOTON_MODE, TILE,
+                                  auto_tile, default_photons, make_plan, passes)
 from spectral.render.result import RenderResult
 from spectral.scene import LoadedScene, load_scene
 
@@ -47,7 +47,7 @@ def _settings(loaded: LoadedScene, integrator, spp, photons, size, seed) -> dict
     if photons is not None:
         photons = _positive_int("photons", photons, 1, limits.INT32_LIMIT - 1)
     photons_ = photons or r.photons or default_photons(width, height)
-    if integ != "whitted" and photons_ >= limits.INT32_LIMIT:
+    if integ in PHOTON_MODE and photons_ >= limits.INT32_LIMIT:
         # the scene's or the default (8 per pixel): the kernels count photons in 32 bits
         raise ParameterError("photons", photons_, f"< 2**31 = {limits.INT32_LIMIT} (the "
                              "default is 8 per pixel: give photons for so large an image)")
@@ -60,7 +60,7 @@ def _check_size(s: dict, tile, spp_per_pass, photon_batch, executor, source: str
     hold: per track 32 bytes a pixel (float64 XYZ sums, int64 counts), the result's 32, and
     for a photon track a float32 film per worker buffer and per unit in flight."""
     w, h = s["width"], s["height"]
-    whitted, light = s["integrator"] != "light", s["integrator"] != "whitted"
+    whitted, light = s["integrator"] in CAMERA_TRACK, s["integrator"] in PHOTON_MODE
     side = tile or TILE
     units = 0
     if whitted:
@@ -90,9 +90,14 @@ def _check_size(s: dict, tile, spp_per_pass, photon_batch, executor, source: str
 
 def _for_integrator(loaded: LoadedScene, integrator: str) -> LoadedScene:
     """With ``both`` the photons carry light through glass to diffuse surfaces, so Whitted
-    must not also pass it there unrefracted (each path is counted once)."""
+    must not also pass it there unrefracted (each path is counted once); a path tracer
+    refracts that light itself. Path tracing follows unpolarised light only."""
     r = loaded.model.render
-    if integrator != "both" or not r.shadows_through_transparent:
+    if CAMERA_TRACK.get(integrator) == "path" and r.polarisation:
+        raise UserError(f"integrator {integrator} traces unpolarised light: set "
+                        "render.polarisation = false, or use whitted, light or both",
+                        source=loaded.source, field="render.polarisation")
+    if integrator in ("whitted", "light") or not r.shadows_through_transparent:
         return loaded
     model = loaded.model.model_copy(update={"render": r.model_copy(
         update={"shadows_through_transparent": False})})
@@ -145,8 +150,10 @@ def render(scene, *, integrator: str | None = None, spp: int | None = None,
     Parameters
     ----------
     integrator
-        ``"whitted"`` (backward), ``"light"`` (forward) or ``"both"`` (their sum, each path
-        counted once); default the scene's.
+        ``"whitted"`` (backward), ``"light"`` (forward), ``"both"`` (their sum, each path
+        counted once), ``"path"`` (path tracing: light bounces between diffuse surfaces and
+        through glass) or ``"path+light"`` (path tracing plus the light tracer's caustics of
+        point, spot and beam lights, each path counted once); default the scene's.
     spp, photons, size, seed
         Samples per pixel, photons (light tracing), (width, height), random seed; default
         the scene's. The image depends on these, never on ``threads``, ``tile``, ``device``

@@ -230,8 +230,8 @@ def _assemble(path: Path, header: dict, arrays: dict) -> Checkpoint:
         film.sums[...] = arrays[f"{name}.sums"]
         film.count[...] = arrays[f"{name}.count"]
         film.rays = int(header["rays"][i])
-        regions = (tiles(w, h, int(header["tile"])) if name == "whitted"
-                   else ((0, 0, w, h),))
+        regions = (((0, 0, w, h),) if name == "light"
+                   else tiles(w, h, int(header["tile"])))
         _check_consistent(film, arrays[f"{name}.steps"], regions,
                           [tuple(s) for s in t["steps"]], name)
         films.append(film)

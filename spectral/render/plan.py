@@ -2,9 +2,9 @@
 
 A render is one or two **tracks**, each an independent estimate of the image:
 
-- a *camera* track (the Whitted integrator): the image cut into tiles (its slots), the
-  samples per pixel cut into passes (its steps); unit (tile k, pass p) renders samples
-  [s0, s1) of tile k;
+- a *camera* track (the Whitted or the path-tracing integrator): the image cut into tiles
+  (its slots), the samples per pixel cut into passes (its steps); unit (tile k, pass p)
+  renders samples [s0, s1) of tile k;
 - a *photon* track (light tracing): one slot, the whole image, and the photons cut into
   batches (its steps); unit (0, b) traces photons [a, b).
 
@@ -19,14 +19,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from kernels.codes import PHOTONS_ALL, PHOTONS_CAUSTIC
+from kernels.codes import PHOTONS_ALL, PHOTONS_CAUSTIC, PHOTONS_DELTA_CAUSTIC
 from spectral.errors import ParameterError
 
 TILE = 32                  # tile side of a local render (pixels)
 PHOTON_BATCH = 1 << 16     # photons per unit of a photon track
 DISTRIBUTED_TILES = (64, 512)  # tile sides the automatic choice for Dask stays within
 
-INTEGRATORS = ("whitted", "light", "both")
+INTEGRATORS = ("whitted", "light", "both", "path", "path+light")
+CAMERA_TRACK = {"whitted": "whitted", "both": "whitted", "path": "path",
+                "path+light": "path"}       # the camera track of each integrator
+PHOTON_MODE = {"light": PHOTONS_ALL, "both": PHOTONS_CAUSTIC,
+               "path+light": PHOTONS_DELTA_CAUSTIC}  # the photon track's, where it has one
 
 
 def tiles(width: int, height: int, tile: int) -> tuple[tuple[int, int, int, int], ...]:
@@ -81,7 +85,7 @@ def auto_tile(width: int, height: int, threads: int) -> int:
 class Track:
     """One estimate of the image: slots (image regions) × steps (sample or photon ranges)."""
 
-    name: str                                   # "whitted" or "light"
+    name: str                                   # "whitted", "path" or "light"
     regions: tuple[tuple[int, int, int, int], ...]
     steps: tuple[tuple[int, int], ...]
     total: int                                  # samples per pixel, or photons
@@ -164,26 +168,26 @@ class RenderPlan:
 
 
 def camera_track(width: int, height: int, spp: int, tile: int,
-                 spp_per_pass: int | None = None) -> Track:
-    return Track("whitted", tiles(width, height, tile), passes(spp, spp_per_pass), spp)
+                 spp_per_pass: int | None = None, name: str = "whitted") -> Track:
+    return Track(name, tiles(width, height, tile), passes(spp, spp_per_pass), spp)
 
 
-def photon_track(width: int, height: int, photons: int, caustics_only: bool,
+def photon_track(width: int, height: int, photons: int, mode: int = PHOTONS_ALL,
                  batch: int = PHOTON_BATCH) -> Track:
-    return Track("light", ((0, 0, width, height),), batches(photons, batch), photons,
-                 PHOTONS_CAUSTIC if caustics_only else PHOTONS_ALL)
+    return Track("light", ((0, 0, width, height),), batches(photons, batch), photons, mode)
 
 
 def make_plan(width: int, height: int, *, integrator: str, spp: int, photons: int, seed: int,
               tile: int, scene_hash: str, spp_per_pass: int | None = None,
               photon_batch: int = PHOTON_BATCH) -> RenderPlan:
-    """The plan of a render of ``integrator`` ("whitted", "light" or "both")."""
+    """The plan of a render of ``integrator`` (one of :data:`INTEGRATORS`)."""
     if integrator not in INTEGRATORS:
         raise ParameterError("integrator", integrator, f"one of {', '.join(INTEGRATORS)}")
     tracks = []
-    if integrator in ("whitted", "both"):
-        tracks.append(camera_track(width, height, spp, tile, spp_per_pass))
-    if integrator in ("light", "both"):
-        tracks.append(photon_track(width, height, photons, integrator == "both",
+    if integrator in CAMERA_TRACK:
+        tracks.append(camera_track(width, height, spp, tile, spp_per_pass,
+                                   CAMERA_TRACK[integrator]))
+    if integrator in PHOTON_MODE:
+        tracks.append(photon_track(width, height, photons, PHOTON_MODE[integrator],
                                    photon_batch))
     return RenderPlan(width, height, seed, tile, integrator, tuple(tracks), scene_hash)

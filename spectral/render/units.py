@@ -52,6 +52,18 @@ class UnitResult:
     triangles: int
 
 
+def _kernel(track: str):
+    """The kernel of a track: camera tracks by integrator, photon tracks by light tracing."""
+    if track == "light":
+        from kernels.light_trace import trace_photons
+        return trace_photons
+    if track == "path":
+        from kernels.path_trace import render_path
+        return render_path
+    from kernels.whitted import render_whitted
+    return render_whitted
+
+
 class Runner:
     """The packed scene and kernels of one render on one device."""
 
@@ -62,20 +74,19 @@ class Runner:
         self.job = job
         plan = job.plan
         check_device(job.device)
+        delta = plan.integrator == "path+light"
         self.packed = pack_scene(job.loaded, device=job.device, width=plan.width,
-                                 height=plan.height, seed=plan.seed)
+                                 height=plan.height, seed=plan.seed, delta_photons=delta)
         if plan.track("light") is not None and self.packed.emitted_power <= 0.0:
-            raise UserError("light tracing needs a light that emits photons (point, spot, "
-                            "area or beam; a directional light does not)",
-                            source=job.loaded.source, field="lights")
-        self._kernels = []
-        for t in plan.tracks:
-            if t.photons:
-                from kernels.light_trace import trace_photons as kernel
-            else:
-                from kernels.whitted import render_whitted as kernel
+            what = ("a point, spot or beam light (the path tracer finds the area lights' "
+                    "light itself)" if delta else
+                    "a light that emits photons (point, spot, area or beam; a directional "
+                    "light does not)")
+            raise UserError(f"light tracing needs {what}", source=job.loaded.source,
+                            field="lights")
+        self._kernels = [_kernel(t.name) for t in plan.tracks]
+        for kernel in self._kernels:
             wp.load_module(kernel.module, device=job.device)
-            self._kernels.append(kernel)
         self._local = threading.local()  # launch buffers, one set per worker thread
         self._wp = wp
 

@@ -110,7 +110,8 @@ class Render(Model):
     seed: Annotated[int, Field(ge=0)] = described(
         0, "Random seed: the same seed gives the same image, whatever the threads or tiles.")
     max_depth: Annotated[int, Field(ge=0, le=64)] = described(
-        8, "Most surface events along a path (restriction 7: stop at a depth).")
+        8, "Most surface events along a path (restriction 7: stop at a depth); the point "
+        "reached after them still gets its direct light (0: direct light only).")
     min_contribution: NonNegative = described(
         1e-4, "A branch whose weight falls below this ends (restriction 7: stop at a "
         "contribution threshold).")
@@ -118,9 +119,11 @@ class Render(Model):
                                       "2^exposure_stops before encoding.", unit="stops")
     tonemap: Literal["none", "reinhard"] = described(
         "none", "Display tone mapping: none, or Reinhard's XYZ·1/(1 + Y).")
-    integrator: Literal["whitted", "light", "both"] = described(
+    integrator: Literal["whitted", "light", "both", "path", "path+light"] = described(
         "whitted", "Backward tracing from the eye (whitted), forward tracing from the lights "
-        "(light), or their sum with each path counted once (both).")
+        "(light), their sum with each path counted once (both), path tracing with light "
+        "bouncing between all surfaces and no ambient term (path), or path tracing plus "
+        "the light tracer's caustics of point, spot and beam lights (path+light).")
     filter: Literal["box", "gaussian"] = described(
         "gaussian", "Pixel filter: box (uniform over the pixel) or gaussian (σ = 0.5 px, cut "
         "at 1.5 px).")
@@ -147,7 +150,8 @@ class Render(Model):
         "at the d line (587.56 nm), so white light does not split.", eq="(10)")
     background: Background = described(Background(), "What escaping rays see.")
     photons: Annotated[int, Field(ge=0)] = described(
-        0, "Photons traced by light tracing (integrator light or both); 0: 8 per pixel.")
+        0, "Photons traced by light tracing (integrator light, both or path+light); 0: 8 "
+        "per pixel.")
     polarisation: bool = described(
         False, "Follow the polarisation of light: Stokes vectors per wavelength through the "
         "Mueller matrices of every interface (the light tracer), measurement rows back from "
