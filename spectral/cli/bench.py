@@ -18,6 +18,7 @@ BENCHMARKS = {
     "light": ("spectral.bench.light", "forward light tracing on the prism scenes"),
     "rays": ("spectral.bench.rays", "raw closest-hit ray casting on an 82k-triangle mesh"),
     "distributed": ("spectral.bench.distributed", "Dask LocalCluster speed-up"),
+    "mitsuba": ("spectral.bench.crosscheck", "path tracing against Mitsuba 3 path, and timed"),
 }
 
 
