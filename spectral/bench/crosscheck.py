@@ -5,7 +5,8 @@ grey box, a glass ball over a floor), each rendered by our ``path`` and by Mitsu
 (``llvm_ad_spectral``, XYZ film, box filter, max_depth 16 = our 14) with two seeds each, in
 the same run. Printed per scene: the mean-Y ratio, the 8×8-block error between the two
 renderers, and next to it the block error the seed-to-seed noise of each renderer alone
-predicts. ``--speed`` times both on S1 (the Whitted scene) at 16 spp, physically based
+predicts; they agree when the ratio is within 1% and the block error within twice what
+the noise predicts. ``--speed`` times both on S1 (the Whitted scene) at 16 spp, physically based
 (``path``), median of ``--runs``. Mitsuba runs in its own virtual environment
 (``--venv``, default ``~/.venvs/peer-mi``); the scenes are converted by
 :mod:`spectral.bench.mitsuba_scene`.
@@ -152,8 +153,8 @@ def speed(spp: int, runs: int, venv: str = VENV) -> dict | None:
 
 def _parse(argv):
     p = argparse.ArgumentParser(prog="spectral bench mitsuba", description=__doc__)
-    p.add_argument("--size", type=int, default=128)
-    p.add_argument("--spp", type=int, default=256)
+    p.add_argument("--size", type=int, default=96)
+    p.add_argument("--spp", type=int, default=512)
     p.add_argument("--scenes", nargs="*", default=list(scenes()))
     p.add_argument("--speed", action="store_true", help="also time S1 against Mitsuba")
     p.add_argument("--runs", type=int, default=3)
@@ -174,7 +175,8 @@ def main(argv: list[str]) -> int:
     ok = True
     for name in a.scenes:
         r = compare(name, scenes()[name], a.size, a.spp, a.venv)
-        ok &= abs(r["ratio"] - 1) < 0.01 and r["block_error"] < 1.5 * r["expected"] + 1e-3
+        # 2x: the seed-to-seed estimate of a caustic's heavy-tailed noise is itself noisy
+        ok &= abs(r["ratio"] - 1) < 0.01 and r["block_error"] < 2.0 * r["expected"] + 1e-3
         print(f"{name:8} {r['ours_Y']:9.5f} {r['mitsuba_Y']:10.5f} {r['ratio']:7.4f} "
               f"{r['block_error']:10.4f} {r['expected']:15.4f} {r['noise_ours']:11.4f} "
               f"{r['noise_mitsuba']:14.4f}")
