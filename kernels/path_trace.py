@@ -139,6 +139,38 @@ def russian_roulette(thr: wp.vec4, terminated: int, u: float) -> float:
 
 
 @wp.func
+def scatter(sc: SceneK, ev: SurfaceEvent, m: MaterialK, C: wp.vec4, q: wp.vec3,
+            p_smooth: float, q_total: float, hit: Hit, d: wp.vec3, thr: wp.vec4,
+            wl: Wavelengths, media: wp.vec4i, count: int, pixel: int, sample: int,
+            branch: int):
+    """One event continues the path: a smooth lobe with probability ``p_smooth``, else a
+    branch of the surface event, each with probability its albedo over ``q_total``.
+    (alive, origin, direction, throughput, media, count, wavelengths, the density of a
+    smooth sample for MIS or 0 after a delta branch)."""
+    u = event_rand(sc.seed, pixel, sample, STREAM_BSDF, branch, 0)
+    if u < p_smooth:
+        wo = -d
+        wi = sample_smooth(m, q, ev.ns, wo, u / p_smooth,
+                           event_rand(sc.seed, pixel, sample, STREAM_BSDF, branch, 1),
+                           event_rand(sc.seed, pixel, sample, STREAM_BSDF, branch, 2))
+        pdf = p_smooth * smooth_pdf(m, q, ev.ns, wi, wo)
+        if wp.dot(wi, ev.ng) <= 0.0 or pdf <= 0.0:
+            return 0, hit.p, d, thr, media, count, wl, 0.0
+        thr_s = wp.cw_mul(thr, smooth_f(m, C, ev.ns, wi, wo)) * (wp.dot(ev.ns, wi) / pdf)
+        return 1, spawn_point(hit.p, hit.err, ev.ng), wi, thr_s, media, count, wl, pdf
+    # branch i with probability q_i / q_total: follow_event divides by q_i, so the
+    # throughput it is given carries q_total (a sheet's q is 1: its one branch is q_delta)
+    q_delta = q_total * (1.0 - p_smooth)
+    scale = q_total
+    if ev.sheet != 0:
+        scale = scale / q_delta
+    ud = (u - p_smooth) / (1.0 - p_smooth) * q_delta
+    which, qb, o, dn, thr_d, media_d, count_d, wl_d = follow_event(ev, thr * scale, wl,
+                                                                   media, count, ud)
+    return int(which != 0), o, dn, thr_d, media_d, count_d, wl_d, 0.0
+
+
+@wp.func
 def trace_camera_path(sc: SceneK, o0: wp.vec3, d0: wp.vec3, wl0: Wavelengths, pixel: int,
                       sample: int):
     """Radiance along one camera ray at the four wavelengths, and the rays cast."""
@@ -181,30 +213,11 @@ def trace_camera_path(sc: SceneK, o0: wp.vec3, d0: wp.vec3, wl0: Wavelengths, pi
                                  pixel, sample, branch)
             L += wp.cw_mul(thr, Ld)
             rays += r
-        u = event_rand(sc.seed, pixel, sample, STREAM_BSDF, branch, 0)
-        if u < p_smooth:
-            wi = sample_smooth(m, q, ev.ns, -d, u / p_smooth,
-                               event_rand(sc.seed, pixel, sample, STREAM_BSDF, branch, 1),
-                               event_rand(sc.seed, pixel, sample, STREAM_BSDF, branch, 2))
-            pdf = p_smooth * smooth_pdf(m, q, ev.ns, wi, -d)
-            if wp.dot(wi, ev.ng) <= 0.0 or pdf <= 0.0:
-                break
-            thr = wp.cw_mul(thr, smooth_f(m, C, ev.ns, wi, -d)) * (wp.dot(ev.ns, wi) / pdf)
-            o = spawn_point(hit.p, hit.err, ev.ng)
-            d = wi
-            pdf_prev = pdf
-        else:
-            # branch i with probability q_i / (q_smooth + q_delta): follow_event divides by
-            # q_i, so the throughput it is given carries the sum (a sheet's q is 1).
-            scale = q_smooth + q_delta
-            if ev.sheet != 0:
-                scale = scale / q_delta
-            ud = (u - p_smooth) / (1.0 - p_smooth) * q_delta
-            which, qb, o, d, thr, media, count, wl = follow_event(ev, thr * scale, wl, media,
-                                                                  count, ud)
-            if which == 0:
-                break
-            pdf_prev = 0.0
+        alive, o, d, thr, media, count, wl, pdf_prev = scatter(
+            sc, ev, m, C, q, p_smooth, q_smooth + q_delta, hit, d, thr, wl, media, count,
+            pixel, sample, branch)
+        if alive == 0:
+            break
         if bounce >= RR_START:
             p_rr = russian_roulette(thr, wl.terminated,
                                     event_rand(sc.seed, pixel, sample, STREAM_RR, branch, 0))

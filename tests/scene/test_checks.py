@@ -139,7 +139,7 @@ def test_warnings_reach_the_cli_as_one_line(tmp_path, capsys):
 @pytest.mark.parametrize("path, value, field", [
     (["lights", 0, "intensity"], -1.0, "lights[0].intensity"),
     (["lights", 0, "position"], [0, "x", 0], "lights[0].position[1]"),
-    (["render"], {"integrator": "path"}, "render.integrator"),
+    (["render"], {"integrator": "bdpt"}, "render.integrator"),
     (["objects", 1, "point"], [0, "a", 0], "objects[1].point[1]"),
     (["objects", 1, "normal"], [0, 0, 0], "objects[1].normal"),
     (["materials", "white", "colour"], [0, -1, 0], "materials.white.colour[1]"),
