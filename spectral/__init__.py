@@ -18,10 +18,10 @@ from __future__ import annotations
 
 import importlib
 
-from spectral.errors import ParameterError, SceneError, UserError
+from spectral.errors import OutputError, ParameterError, SceneError, UserError
 
 __all__ = ["load_scene", "render", "raster", "trace_path", "trace_paths", "UserError",
-           "SceneError", "ParameterError"]
+           "SceneError", "ParameterError", "OutputError"]
 
 _LAZY = {
     "load_scene": ("spectral.scene", "load_scene"),

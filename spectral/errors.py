@@ -41,3 +41,18 @@ class ParameterError(UserError):
         """The same error, naming the command-line flag ``flag`` instead."""
         err = ParameterError(flag, self.value, self.expected)
         return err
+
+
+EXIT_BAD_INPUT, EXIT_ENVIRONMENT = 2, 1   # the CLI's exit statuses for the two kinds
+
+
+class OutputError(UserError):
+    """A destination that could not be written: one line naming it and the reason.
+
+    ``exit_status`` is 2 for a path that cannot name a file, 1 for an environment fault
+    (a full disk, a read-only folder: see :mod:`spectral.render.output`).
+    """
+
+    def __init__(self, message: str, exit_status: int = EXIT_ENVIRONMENT):
+        super().__init__(message)
+        self.exit_status = exit_status

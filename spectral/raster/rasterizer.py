@@ -26,8 +26,8 @@ from spectral.geometry.camera import camera_frame, projection_matrix, view_matri
 from spectral.raster.clipping import clip_triangles
 from spectral.raster.packing import MeshStore, pack_lighting
 from spectral.raster.result import RasterResult
-from spectral.raster.setup import (RasterSetup, check_frame, clip_planes, default_camera,
-                                   default_lights, resolve_input)
+from spectral.raster.setup import (RasterSetup, check_frame, check_threads, clip_planes,
+                                   default_camera, default_lights, resolve_input)
 from spectral.scene import Camera
 
 TILE_PX = 16
@@ -368,6 +368,7 @@ def raster(mesh_or_scene, *, shading: str = "phong", size=None, lights=None, cam
     -------
     RasterResult
     """
+    check_threads(threads)
     setup = resolve_input(mesh_or_scene, weighting, material)
     if size is None:
         size = setup.size or (512, 512)

@@ -281,7 +281,7 @@ def setup_from_scene(loaded, weighting: str = "equal") -> RasterSetup:
     r = model.render
     ambient = r.ambient * _linear_rgb(r.ambient_spectrum, "light") if r.ambient > 0 else np.zeros(3)
     # the scene's exposure scales every light (the model is linear in them), as in the tracer
-    gain = 2.0 ** r.exposure_stops
+    gain = 1.0 if r.exposure_stops == "auto" else 2.0 ** r.exposure_stops
     lights = [RasterLight(li.position, tuple(gain * c for c in li.rgb)) for li in lights]
     return RasterSetup(geom, model.camera, lights, tuple(float(x) * gain for x in ambient),
                        r.attenuation, r.eq5_k, (r.width, r.height))

@@ -233,14 +233,7 @@ def render(scene, *, integrator: str | None = None, spp: int | None = None,
 def _close(executor, outcome) -> None:
     """Close the executor; after a second signal, without waiting for the units running
     (their threads end on their own; the command line exits without joining them)."""
-    if outcome is None or not outcome.abandoned:
-        executor.close()
-        return
-    pool = getattr(executor, "_pool", None)
-    if pool is not None:
-        pool.shutdown(wait=False, cancel_futures=True)
-    else:
-        executor.close()
+    executor.close(wait=outcome is None or not outcome.abandoned)
 
 
 def _check_options(tile, spp_per_pass, photon_batch, time_budget, checkpoint_every) -> None:

@@ -80,9 +80,11 @@ class ThreadExecutor:
         for f in futures:
             f.cancel()
 
-    def close(self) -> None:
+    def close(self, wait: bool = True) -> None:
+        """Shut the pool; ``wait=False`` leaves the units still running to end on their own
+        (after a second signal)."""
         if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool.shutdown(wait=wait, cancel_futures=True)
 
 
 _cache: OrderedDict = OrderedDict()
@@ -222,7 +224,7 @@ class DaskExecutor:
         except Exception:  # noqa: BLE001 - the cluster may already be gone
             pass
 
-    def close(self) -> None:
+    def close(self, wait: bool = True) -> None:
         if self._own and self.client is not None:
             self.client.close()
             if self._cluster is not None:

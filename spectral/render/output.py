@@ -31,25 +31,12 @@ from typing import Iterable, Iterator
 
 import numpy as np
 
-from spectral.errors import UserError
+from spectral.errors import EXIT_BAD_INPUT, EXIT_ENVIRONMENT, OutputError
 
 # errnos that mean the path itself cannot be a file; every other write fault is the
 # environment's (EROFS, EACCES, EPERM, ENOSPC, EDQUOT, EFBIG, EIO, ...)
 PATH_ERRNOS = {errno.EISDIR, errno.ENOTDIR, errno.ENAMETOOLONG, errno.EINVAL, errno.ELOOP}
-EXIT_BAD_INPUT, EXIT_ENVIRONMENT = 2, 1
 NAME_MAX = 255
-
-
-class OutputError(UserError):
-    """A destination that could not be written: one line naming it and the reason.
-
-    ``exit_status`` is 2 for a path that cannot name a file, 1 for an environment fault
-    (see the module docstring).
-    """
-
-    def __init__(self, message: str, exit_status: int = EXIT_ENVIRONMENT):
-        super().__init__(message)
-        self.exit_status = exit_status
 
 
 def output_error(exc: OSError, path) -> OutputError:

@@ -115,8 +115,10 @@ class Render(Model):
     min_contribution: NonNegative = described(
         1e-4, "A branch whose weight falls below this ends (restriction 7: stop at a "
         "contribution threshold).")
-    exposure_stops: float = described(0.0, "Display exposure: the image is scaled by "
-                                      "2^exposure_stops before encoding.", unit="stops")
+    exposure_stops: float | Literal["auto"] = described(
+        0.0, "Display exposure: the image is scaled by 2^exposure_stops before encoding; "
+        "\"auto\" puts the 99th percentile of the lit pixels' luminance just below white "
+        "(the rasterizer takes auto as 0).", unit="stops")
     tonemap: Literal["none", "reinhard"] = described(
         "none", "Display tone mapping: none, or Reinhard's XYZ·1/(1 + Y).")
     integrator: Literal["whitted", "light", "both", "path", "path+light"] = described(

@@ -68,3 +68,8 @@ def test_path_agrees_with_mitsuba_path(name):
     assert r["ratio"] == pytest.approx(1.0, abs=0.01)
     assert r["block_error"] < 2.0 * r["expected"] + 1e-3
     assert math.isfinite(r["noise_ours"]) and r["noise_ours"] > 0
+
+
+def test_the_benchmark_says_when_mitsuba_is_missing(tmp_path, capsys):
+    assert crosscheck.main(["--venv", str(tmp_path / "none")]) == 1
+    assert "Mitsuba 3 is not installed" in capsys.readouterr().err

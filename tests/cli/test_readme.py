@@ -38,8 +38,13 @@ def test_the_readme_has_its_commands():
     assert len(COMMANDS) >= 10
 
 
+HAVE_MITSUBA = (Path.home() / ".venvs" / "peer-mi" / "bin" / "python").exists()
+
+
 @pytest.mark.parametrize("command", COMMANDS)
 def test_readme_command_runs(command, tmp_path):
+    if "bench mitsuba" in command and not HAVE_MITSUBA:
+        pytest.skip("Mitsuba 3 is not installed in ~/.venvs/peer-mi")
     (tmp_path / "scenes").symlink_to(ROOT / "scenes")
     cmd = command.replace("spectral ", f"{shlex.quote(sys.executable)} -m spectral ", 1)
     p = subprocess.run(cmd, shell=True, cwd=tmp_path, capture_output=True, text=True,

@@ -174,3 +174,14 @@ def test_a_checkpoint_that_cannot_be_written_warns_once_and_the_render_goes_on(
     assert len([w for w in record if issubclass(w.category, CheckpointWarning)]) == 1
     same_image(res, reference)
     assert res.extra["checkpoint_current"] is False
+
+
+def test_a_scene_may_ask_for_auto_exposure():
+    from spectral import load_scene, raster, render
+    from spectral.physics.display import auto_exposure
+
+    scene = load_scene("whitted").replace({"render.exposure_stops": "auto"})
+    res = render(scene, size=(32, 24), spp=1)
+    assert res.exposure_stops == "auto"
+    assert res.exposure == pytest.approx(auto_exposure(res.xyz))
+    assert raster(scene, size=(32, 24)) is not None     # the rasterizer reads auto as 0
