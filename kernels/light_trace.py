@@ -21,8 +21,10 @@ a CPU launch runs its threads in order, so the result is reproducible.
 
 import warp as wp
 
-from kernels.codes import (BEAM_SLIT, CAMERA_ORTHOGRAPHIC, LIGHT_BEAM, LIGHT_POINT, LIGHT_RECT,
-                           LIGHT_SPHERE, LIGHT_SPOT, N_HERO, PHOTONS_ALL, PHOTONS_CAUSTIC)
+from kernels.camera import concentric_disk
+from kernels.codes import (BEAM_SLIT, CAMERA_ORTHOGRAPHIC, CAMERA_THIN_LENS, LIGHT_BEAM,
+                           LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_RECT, LIGHT_SPHERE,
+                           LIGHT_SPOT, N_HERO, PHOTONS_ALL, PHOTONS_CAUSTIC)
 from kernels.interface import (BRANCH_REFLECTED, BRANCH_TRANSMITTED, SurfaceEvent,
                                follow_event, surface_event)
 from kernels.polarisation import frame_for
@@ -30,7 +32,7 @@ from kernels.polarised import (BRANCH_FRESNEL, BRANCH_MIRROR, BRANCH_TRANS, scal
                                stokes_through, unpolarised_rows, weights_of)
 from kernels.geometry import abs3, gamma
 from kernels.sampling import basis_around, cosine_hemisphere, uniform_sphere
-from kernels.rng import PHOTON_BOUNCE, PHOTON_EMIT, rand01
+from kernels.rng import PHOTON_BOUNCE, PHOTON_EMIT, PHOTON_LENS_U, PHOTON_LENS_V, rand01
 from kernels.scene_query import (absorption4, intersect_scene, max4, medium_top,
                                  shadow_transmittance, spawn_point, surface_colour)
 from kernels.shading import phong_cos_p, retro_cos_p
@@ -105,6 +107,13 @@ def emit_photon(L: LightK, u1: float, u2: float, u3: float, u4: float, uround: f
         err = gamma(3.0, uround) * (abs3(L.position) + abs3(n * L.radius))
         return spawn_point(o, err, n), cosine_hemisphere(n, u3, u4), \
             wp.pi * 4.0 * wp.pi * L.radius * L.radius
+    if L.kind == LIGHT_DIRECTIONAL:   # parallel rays over a disc across the scene's bounds
+        b1, b2 = basis_around(L.direction)
+        r = L.radius * wp.sqrt(u1)
+        phi = 2.0 * wp.pi * u2
+        o = L.position - L.direction * (1.001 * L.radius) + b1 * (r * wp.cos(phi)) \
+            + b2 * (r * wp.sin(phi))
+        return o, L.direction, wp.pi * L.radius * L.radius
     if L.kind == LIGHT_BEAM:
         if L.shape == BEAM_SLIT:
             return L.position + (u1 - 0.5) * L.u + (u2 - 0.5) * L.v, L.direction, 1.0
@@ -116,12 +125,28 @@ def emit_photon(L: LightK, u1: float, u2: float, u3: float, u4: float, uround: f
 
 
 @wp.func
-def camera_splat(cam: CameraK, p: wp.vec3):
+def lens_point(cam: CameraK, lens_u: float, lens_v: float) -> wp.vec3:
+    """The point of a thin lens's aperture that (lens_u, lens_v) picks (uniform over the
+    disc, as kernels.camera.camera_ray samples it); the eye for any other camera."""
+    if cam.kind == CAMERA_THIN_LENS and cam.aperture > 0.0:
+        disk = concentric_disk(lens_u, lens_v) * cam.aperture
+        return cam.eye + disk[0] * cam.right + disk[1] * cam.up
+    return cam.eye
+
+
+@wp.func
+def camera_splat(cam: CameraK, p: wp.vec3, lens_u: float, lens_v: float):
     """Pixel index of p and the factor 1/(r²·a·cos³θ_c) (pinhole) or 1/a (orthographic),
-    with the unit direction from p to the camera and its length; pixel −1 when p is not seen."""
+    with the unit direction from p to the camera and its length; pixel −1 when p is not seen.
+
+    A thin lens connects p to a point of its aperture drawn uniformly (its density cancels
+    the lens area in the camera's importance, pbrt-v4's thin lens We): the pixel is where
+    that ray crosses the focus plane, seen from the eye; r and θ_c are measured from the
+    lens point."""
     pw = 2.0 * cam.tan_half_fov * cam.aspect / float(cam.width)
     ph = 2.0 * cam.tan_half_fov / float(cam.height)
-    rel = p - cam.eye
+    o_l = lens_point(cam, lens_u, lens_v)
+    rel = p - o_l
     z = wp.dot(rel, cam.forward)
     x = wp.dot(rel, cam.right)
     y = wp.dot(rel, cam.up)
@@ -141,8 +166,15 @@ def camera_splat(cam: CameraK, p: wp.vec3):
         to_cam = -cam.forward
         dist = z
     else:
-        sx = x / (z * cam.tan_half_fov * cam.aspect)
-        sy = y / (z * cam.tan_half_fov)
+        if cam.kind == CAMERA_THIN_LENS and cam.aperture > 0.0:
+            f = o_l + rel * (cam.focus / z) - cam.eye   # on the focus plane, from the eye
+            x = wp.dot(f, cam.right)
+            y = wp.dot(f, cam.up)
+            sx = x / (cam.focus * cam.tan_half_fov * cam.aspect)
+            sy = y / (cam.focus * cam.tan_half_fov)
+        else:
+            sx = x / (z * cam.tan_half_fov * cam.aspect)
+            sy = y / (z * cam.tan_half_fov)
         dist = wp.length(rel)
         to_cam = -rel / dist
         cos_c = z / dist
@@ -176,10 +208,11 @@ def splat_xyz(sc: SceneK, lam: wp.vec4, w: wp.vec4) -> wp.vec3:
 
 @wp.func
 def deposit(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), m: MaterialK,
-            p: wp.vec3, err: wp.vec3, ng: wp.vec3, ns: wp.vec3, wi: wp.vec3, uv: wp.vec2, lam: wp.vec4,
-            w: wp.vec4) -> int:
-    """Next-event estimate towards the camera; returns 1 if a shadow ray was cast."""
-    pix, factor, to_cam, dist = camera_splat(cam, p)
+            p: wp.vec3, err: wp.vec3, ng: wp.vec3, ns: wp.vec3, wi: wp.vec3, uv: wp.vec2,
+            lam: wp.vec4, w: wp.vec4, lens_u: float, lens_v: float) -> int:
+    """Next-event estimate towards the camera (through the lens point of (lens_u, lens_v));
+    returns 1 if a shadow ray was cast."""
+    pix, factor, to_cam, dist = camera_splat(cam, p, lens_u, lens_v)
     if pix < 0 or wp.dot(to_cam, ng) <= 0.0:
         return 0
     T = shadow_transmittance(sc, spawn_point(p, err, ng), to_cam, dist * (1.0 - 1.0e-5))
@@ -261,7 +294,9 @@ def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o
         ev = surface_event(sc, hit, d, media, mc, wl, carried_unit(wl), sc.seed, k, PHOTON_SAMPLE, depth,
                            1)
         if (m.kd > 0.0 or m.ks > 0.0 or m.retro > 0.0) and (direct != 0 or depth > 0):
-            rays += deposit(sc, cam, film, m, hit.p, hit.err, ev.ng, ev.ns, -d, hit.uv, lam, w)
+            rays += deposit(sc, cam, film, m, hit.p, hit.err, ev.ng, ev.ns, -d, hit.uv, lam, w,
+                            rand01(sc.seed, k, PHOTON_BOUNCE + depth, PHOTON_LENS_U),
+                            rand01(sc.seed, k, PHOTON_BOUNCE + depth, PHOTON_LENS_V))
         d_in = d
         which, q, o, d, w, media, mc, wl_next = follow_event(
             ev, w, wl, media, mc, rand01(sc.seed, k, PHOTON_BOUNCE + depth, 0))

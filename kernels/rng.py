@@ -15,7 +15,7 @@ stream            coordinates                                  hash input
 camera            lens u, lens v, wavelength jitter            ``rand01(seed, pixel, s, 4|5|6)``
 pixel constants   lattice rotations x, y; wavelength order     ``hash4(seed, pixel, 7, 1|2|3)``
 photon emission   light pick, position/direction (4), λ jitter ``rand01(seed, k, 1, 0..5)``
-photon bounce     event choice, roulette at bounce ``depth``   ``rand01(seed, k, 2 + depth, 0|1)``
+photon bounce     event choice, roulette, lens u, v (splat)    ``rand01(seed, k, 2 + depth, 0..3)``
 STREAM_LIGHT      direct light: (branch, light i, sample j, a)  ``event_rand(..., i·2048 + 2j + a)``
 STREAM_LOBE       a sampled lobe (frosted glass): (branch, a)   ``event_rand(..., a)``
 STREAM_BSDF       path tracing: BSDF sample at a bounce         ``event_rand(..., a)``
@@ -48,6 +48,8 @@ PIXEL_ROT_Y = 2
 PIXEL_ROT_LAMBDA = 3
 PHOTON_EMIT = 1             # the sample slot of a photon's emission; bounce d uses 2 + d
 PHOTON_BOUNCE = 2
+PHOTON_LENS_U = 2           # a splat's point on a thin lens (axes of a photon bounce slot)
+PHOTON_LENS_V = 3
 
 BRANCH_BITS = 24
 LIGHT_SAMPLE_STRIDE = 2048  # index = light·2048 + 2·sample + axis (samples <= 1024)

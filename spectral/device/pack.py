@@ -220,6 +220,28 @@ class _Packer:
             L.v = _vec3(np.cross(right, d) * light.height)
 
 
+def bounding_sphere(model, mesh_points=None) -> tuple[np.ndarray, float]:
+    """Centre and radius of a sphere around every bounded object (analytic shapes, meshes,
+    area lights); radius 0 when nothing is bounded (infinite planes alone)."""
+    boxes = [b for o in model.objects if (st := shape_type(o)) is not None
+             and (b := st.bounds(o)) is not None]
+    if mesh_points is not None and len(mesh_points):
+        boxes.append((mesh_points.min(0), mesh_points.max(0)))
+    for light in model.lights:
+        if isinstance(light, AreaLight) and light.shape == "rect":
+            q = np.asarray(light.corner, float)
+            c = np.array([q, q + light.u, q + light.v, q + np.add(light.u, light.v)])
+            boxes.append((c.min(0), c.max(0)))
+        elif isinstance(light, AreaLight):
+            boxes.append((np.subtract(light.center, light.radius),
+                          np.add(light.center, light.radius)))
+    if not boxes:
+        return np.zeros(3), 0.0
+    lo = np.min([b[0] for b in boxes], axis=0)
+    hi = np.max([b[1] for b in boxes], axis=0)
+    return (lo + hi) / 2, float(np.linalg.norm(hi - lo) / 2)
+
+
 def media_around(model, object_materials: dict[int, int], point) -> tuple[wp.vec4i, int]:
     """The media a point sits in, outermost (largest) first: the transparent solids that
     contain it (a camera inside glass or water, a ray starting in a drop)."""
@@ -280,11 +302,16 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
         if isinstance(light, AreaLight):
             shapes.append(pk.light_shape(light, li))
     n_tri = pack_meshes(pk, sc, device, keep)
+    centre, radius = bounding_sphere(model, sc.mesh_pts.numpy() if n_tri else None)
+    for L in lights:
+        if L.kind == C.LIGHT_DIRECTIONAL:   # the sun's photons leave from a disc this wide
+            L.position, L.radius = _vec3(centre), radius
+    sun_area = math.pi * radius ** 2
     frame = camera_frame(model.camera, width, height)
     sc.cam_media, sc.cam_media_count = media_around(model, pk.object_materials, frame.eye)
     _tables(pk, sc, r)
     cdfs, pick = light_sampling_tables(pk.spectra.rows, lights, list(model.lights),
-                                       delta_photons)
+                                       delta_photons, sun_area)
     sc.light_cdf = wp.array(cdfs, dtype=float, device=device)   # float64 in the twin
     sc.light_pick = wp.array(pick, dtype=float, device=device)
     sc.shapes = wp.array(shapes or [K.ShapeK()], dtype=K.ShapeK, device=device)
@@ -297,7 +324,7 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
     sc.cmf_norm = float(CMF_Y_INTEGRAL)  # ∫ȳ dλ: a flat unit spectrum has Y = 1
     sc.tex_rgb, sc.tex_info = image_tables(pk.images, device)
     _settings(sc, r, seed)
-    power = float(sum(photon_power(m, delta_photons) for m in model.lights))
+    power = float(sum(photon_power(m, delta_photons, sun_area) for m in model.lights))
     return PackedScene(sc, camera_struct(frame, r.filter, model.camera.polariser_axis), width,
                        height, device, keep, n_tri,
                        pk.spectra, power, dict(pk.object_materials))

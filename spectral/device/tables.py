@@ -11,7 +11,7 @@ import numpy as np
 from spectral.device.runtime import wp
 from spectral.physics import spectrum as S
 from spectral.physics.spectrum import cmf_table
-from spectral.scene import AreaLight, BeamLight, PointLight, SpotLight
+from spectral.scene import AreaLight, BeamLight, DirectionalLight, PointLight, SpotLight
 
 
 @dataclass
@@ -35,9 +35,10 @@ class SpectrumTableBuilder:
         return wp.array(table, dtype=float, device=device)   # float64 in the twin
 
 
-def light_power(light) -> float:
+def light_power(light, sun_area: float = 0.0) -> float:
     """Emitted power (Y-weighted, spectra have unit luminance) a light sends into the scene;
-    0 for a directional light, which forward tracing does not emit from."""
+    a directional light's is its irradiance over ``sun_area``, the disc its photons leave
+    from (the cross-section of the scene's bounding sphere)."""
     if isinstance(light, PointLight):
         return 4 * math.pi * light.intensity
     if isinstance(light, SpotLight):
@@ -48,19 +49,21 @@ def light_power(light) -> float:
         return light.radiance * math.pi * 4 * math.pi * light.radius ** 2
     if isinstance(light, BeamLight):
         return light.power
+    if isinstance(light, DirectionalLight):
+        return light.irradiance * sun_area
     return 0.0
 
 
-def photon_power(light, delta_only: bool = False) -> float:
+def photon_power(light, delta_only: bool = False, sun_area: float = 0.0) -> float:
     """The power a light's photons carry: :func:`light_power`, or with ``delta_only`` 0 for
     the area lights (whose light a path tracer beside the photons finds on its own)."""
     if delta_only and isinstance(light, AreaLight):
         return 0.0
-    return light_power(light)
+    return light_power(light, sun_area)
 
 
 def light_sampling_tables(rows: list[np.ndarray], lights: list, models: list,
-                          delta_only: bool = False):
+                          delta_only: bool = False, sun_area: float = 0.0):
     """Per-light wavelength CDFs ∝ S(λ)·(x̄ + ȳ + z̄)(λ) over 1 nm bins, and the CDF for
     picking a light in proportion to its photon power (forward tracing)."""
     cmf = cmf_table().sum(axis=1)
@@ -70,7 +73,7 @@ def light_sampling_tables(rows: list[np.ndarray], lights: list, models: list,
         bins = 0.5 * (f[1:] + f[:-1])
         total = bins.sum()
         cdfs[i, 1:] = np.cumsum(bins) / total if total > 0 else np.linspace(0, 1, len(bins))
-    power = np.array([photon_power(m, delta_only) for m in models] or [0.0])
+    power = np.array([photon_power(m, delta_only, sun_area) for m in models] or [0.0])
     pick = np.concatenate([[0.0], np.cumsum(power)])
     pick = pick / pick[-1] if pick[-1] > 0 else pick
     return cdfs, pick

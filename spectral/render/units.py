@@ -78,10 +78,10 @@ class Runner:
         self.packed = pack_scene(job.loaded, device=job.device, width=plan.width,
                                  height=plan.height, seed=plan.seed, delta_photons=delta)
         if plan.track("light") is not None and self.packed.emitted_power <= 0.0:
-            what = ("a point, spot or beam light (the path tracer finds the area lights' "
-                    "light itself)" if delta else
+            what = ("a point, spot, directional or beam light (the path tracer finds the "
+                    "area lights' light itself)" if delta else
                     "a light that emits photons (point, spot, area or beam; a directional "
-                    "light does not)")
+                    "light only where the scene has bounded objects)")
             raise UserError(f"light tracing needs {what}", source=job.loaded.source,
                             field="lights")
         self._kernels = [_kernel(t.name) for t in plan.tracks]

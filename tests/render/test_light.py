@@ -235,3 +235,69 @@ def test_forward_scenes_render_finite(name):
                           spp=1, photons=20_000)
     assert np.all(np.isfinite(res.xyz)) and np.all(res.xyz >= -1e-6)
     assert res.xyz[..., 1].max() > 0.0
+
+
+def _sunlit_floor(integrator, extra=(), sun=(0.3, -1.0, 0.2)):
+    return {"scene": {"name": "sun"},
+            "camera": {"type": "orthographic", "eye": [0, 5, 0.001], "look_at": [0, 0, 0],
+                       "up": [0, 0, -1], "height_m": 3.0},
+            "render": {"width": 32, "height": 32, "spp": 16, "max_depth": 4, "filter": "box",
+                       "integrator": integrator, "photons": 1_000_000},
+            "objects": [{"type": "plane", "normal": [0, 1, 0], "size": [4, 4],
+                         "material": {"albedo": 0.5}}, *extra],
+            "lights": [{"type": "directional", "direction": list(sun),
+                        "irradiance": 2.0, "spectrum": "E"}]}
+
+
+def test_the_sun_sends_photons_over_the_scene():
+    """A directional light's photons leave a disc across the scene's bounding sphere: the
+    floor they light is Whitted's ρ/π·E·cos θ (to the photon noise)."""
+    cos_t = 1.0 / np.linalg.norm([0.3, -1.0, 0.2])
+    expect = 0.5 / math.pi * 2.0 * cos_t
+    light = render_combined(_sunlit_floor("light"), threads=2).xyz[..., 1]
+    whitted = render_combined(_sunlit_floor("whitted"), threads=2).xyz[..., 1]
+    assert whitted.mean() == pytest.approx(expect, rel=1e-3)   # per pixel: the wavelength
+    assert whitted == pytest.approx(expect, rel=0.03)           # samples' noise
+    assert light.mean() == pytest.approx(expect, rel=0.01)
+
+
+def test_the_sun_focused_by_a_glass_ball_in_path_plus_light():
+    """path cannot find the sun through glass; path+light adds the light the ball sends on
+    to the floor: about its cross-section's share of the sun (ρ/π·E·πr², less Fresnel)."""
+    ball = {"type": "sphere", "center": [0.0, 0.6, 0.0], "radius": 0.5,
+            "material": {"kt": 1.0, "ior": 1.5}}
+    sun = (1.0, -1.0, 0.0)       # the focus lands on the floor beside the ball, in view
+    path = render_combined(_sunlit_floor("path", [ball], sun), threads=2).xyz[..., 1]
+    plus = render_combined(_sunlit_floor("path+light", [ball], sun), threads=2).xyz[..., 1]
+    pixel_area = (3.0 / 32) ** 2
+    added = (plus - path).sum() * pixel_area
+    through = 0.5 / math.pi * 2.0 * math.pi * 0.5 ** 2
+    assert 0.6 * through < added < 1.0 * through
+    assert plus.max() > 1.4 * path.max()    # the focus is brighter than the sunlit floor
+
+
+def _checker_through_a_lens(integrator, aperture):
+    return {"scene": {"name": "dof"},
+            "camera": {"type": "thin_lens", "eye": [0, 1.5, 3], "look_at": [0, 0, 0],
+                       "up": [0, 1, 0], "fov_deg": 40, "aperture_radius_m": aperture,
+                       "focus_distance_m": 2.0},
+            "render": {"width": 48, "height": 32, "spp": 64, "max_depth": 2, "filter": "box",
+                       "integrator": integrator, "photons": 2_000_000},
+            "objects": [{"type": "plane", "normal": [0, 1, 0], "size": [6, 6], "material": {
+                "albedo": 0.8, "texture": {"type": "checker", "scale_m": 0.25,
+                                           "colour_a": 0.9, "colour_b": 0.05}}}],
+            "lights": [{"type": "point", "position": [0.5, 2, 1], "intensity": 5.0}]}
+
+
+def test_photons_splat_through_a_thin_lens_with_its_depth_of_field():
+    """Light tracing through a thin lens blurs what is out of focus as the camera rays do:
+    the checkerboard's contrast (the pixels' spread) falls by the same amount."""
+    spread = {}
+    for integ in ("whitted", "light"):
+        for ap in (0.0, 0.15):
+            y = render_combined(_checker_through_a_lens(integ, ap), threads=2).xyz[..., 1]
+            spread[integ, ap] = (y.mean(), y.std())
+    for ap in (0.0, 0.15):
+        assert spread["light", ap][0] == pytest.approx(spread["whitted", ap][0], rel=0.01)
+        assert spread["light", ap][1] == pytest.approx(spread["whitted", ap][1], rel=0.02)
+    assert spread["whitted", 0.15][1] < 0.95 * spread["whitted", 0.0][1]
