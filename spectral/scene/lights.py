@@ -48,7 +48,9 @@ class SpotLight(_Light):
 
 
 class DirectionalLight(_Light):
-    """Uniform light from one direction, like the sun: no position, no distance falloff."""
+    """Uniform light from one direction, like the sun: no position, no distance falloff.
+    Its photons (light tracing) leave a disc across the sphere around the scene's bounded
+    objects, so an infinite plane is lit by photons only within it."""
 
     type: Literal["directional"] = described(..., "The light.")
     direction: Direction = described(..., "The way the light travels (from the light "
@@ -84,9 +86,9 @@ class AreaLight(_Light):
 
 
 class BeamLight(_Light):
-    """Collimated light for forward tracing: a round beam, a slit sheet, or a laser line.
-    Only light tracing carries it (integrator "light" or "both"); Whitted shading does not
-    see it."""
+    """Collimated light: a round beam, a slit sheet, or a laser line. Light tracing carries
+    it (integrator "light", "both", "path+light"), and path tracing lights the surfaces
+    inside it directly; Whitted shading does not see it."""
 
     type: Literal["beam"] = described(..., "The light.")
     origin: Vec3 = described(..., "Centre of the beam where it starts.", unit="m")
