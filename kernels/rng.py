@@ -20,9 +20,12 @@ STREAM_LIGHT      direct light: (branch, light i, sample j, a)  ``event_rand(...
 STREAM_LOBE       a sampled lobe (frosted glass): (branch, a)   ``event_rand(..., a)``
 STREAM_BSDF       path tracing: BSDF sample at a bounce         ``event_rand(..., a)``
 STREAM_RR         path tracing: Russian roulette at a bounce    ``event_rand(..., 0)``
+STREAM_EMIT       sppm photon: light pick, position/direction  ``event_rand(..., 0..4)``
 ================  ===========================================  ===============================
 
-``s`` is the camera sample, ``k`` the photon index, ``a`` an axis (0, 1, ...). The camera
+``s`` is the camera sample, ``k`` the photon index, ``a`` an axis (0, 1, ...); an sppm
+photon's event streams use ``(seed, k, −2, ...)`` (kernels.photon_map.PHOTON_SLOT), the
+light tracer's frosted lobes ``(seed, k, −1, ...)``. The camera
 and photon rows keep four hash inputs; the event streams hash five,
 ``(seed, pixel, sample, stream·2²⁴ + branch, index)``, where ``branch`` counts the rays of a
 camera sample (the Whitted stack's pops, or a path's bounces) up to 2²⁴, and ``index`` packs
@@ -38,6 +41,7 @@ STREAM_LIGHT = 1
 STREAM_LOBE = 2
 STREAM_BSDF = 3
 STREAM_RR = 4
+STREAM_EMIT = 5
 
 CAMERA_LENS_U = 4
 CAMERA_LENS_V = 5

@@ -51,6 +51,10 @@ def _settings(loaded: LoadedScene, integrator, spp, photons, size, seed) -> dict
         # the scene's or the default (8 per pixel): the kernels count photons in 32 bits
         raise ParameterError("photons", photons_, f"< 2**31 = {limits.INT32_LIMIT} (the "
                              "default is 8 per pixel: give photons for so large an image)")
+    if integ == "sppm" and photons_ * spp_ >= limits.INT32_LIMIT:
+        # each pass traces photons [pass·photons, (pass + 1)·photons) of one 32-bit count
+        raise ParameterError("photons", photons_, f"< 2**31 / spp = "
+                             f"{limits.INT32_LIMIT // spp_} photons per pass at {spp_} passes")
     return {"integrator": integ, "width": width, "height": height, "spp": spp_,
             "photons": photons_, "seed": seed_, "size_given": size is not None}
 
@@ -62,7 +66,7 @@ def _check_size(s: dict, tile, spp_per_pass, photon_batch, executor, source: str
     w, h = s["width"], s["height"]
     whitted, light = s["integrator"] in CAMERA_TRACK, s["integrator"] in PHOTON_MODE
     side = tile or TILE
-    units = 0
+    units = s["spp"] if s["integrator"] == "sppm" else 0
     if whitted:
         steps = -(-s["spp"] // spp_per_pass) if spp_per_pass else len(passes(s["spp"]))
         units += -(-w // side) * -(-h // side) * steps
@@ -75,8 +79,10 @@ def _check_size(s: dict, tile, spp_per_pass, photon_batch, executor, source: str
     if units > MAX_UNITS:
         raise ParameterError("spp_per_pass", spp_per_pass, f"larger: {units:,} units of work "
                              f"(at most {MAX_UNITS:,})")
-    tracks = int(whitted) + int(light)
+    tracks = int(whitted) + int(light) + int(s["integrator"] == "sppm")
     photon_films = (executor.workers + executor.window) * 12 if light else 0
+    if s["integrator"] == "sppm":   # visible points and films, per worker and unit in flight
+        photon_films = (executor.workers + executor.window) * 160
     need = w * h * (32 * tracks + 32 + photon_films) + units * 320
     what = f"a {w}x{h} render ({s['integrator']})"
     try:
@@ -93,7 +99,7 @@ def _for_integrator(loaded: LoadedScene, integrator: str) -> LoadedScene:
     must not also pass it there unrefracted (each path is counted once); a path tracer
     refracts that light itself. Path tracing follows unpolarised light only."""
     r = loaded.model.render
-    if CAMERA_TRACK.get(integrator) == "path" and r.polarisation:
+    if (CAMERA_TRACK.get(integrator) == "path" or integrator == "sppm") and r.polarisation:
         raise UserError(f"integrator {integrator} traces unpolarised light: set "
                         "render.polarisation = false, or use whitted, light or both",
                         source=loaded.source, field="render.polarisation")
@@ -153,7 +159,9 @@ def render(scene, *, integrator: str | None = None, spp: int | None = None,
         ``"whitted"`` (backward), ``"light"`` (forward), ``"both"`` (their sum, each path
         counted once), ``"path"`` (path tracing: light bounces between diffuse surfaces and
         through glass) or ``"path+light"`` (path tracing plus the light tracer's caustics of
-        point, spot and beam lights, each path counted once); default the scene's.
+        point, spot and beam lights, each path counted once) or ``"sppm"`` (progressive photon
+        mapping, Knaus and Zwicker 2011: also the caustics seen in mirrors and through
+        glass; ``spp`` passes of ``photons`` photons each); default the scene's.
     spp, photons, size, seed
         Samples per pixel, photons (light tracing), (width, height), random seed; default
         the scene's. The image depends on these, never on ``threads``, ``tile``, ``device``

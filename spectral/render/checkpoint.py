@@ -36,7 +36,7 @@ import numpy as np
 from spectral.errors import CheckpointError
 from spectral.render.film import Progress, TrackFilm
 from spectral.render.output import OutputError, atomic_write
-from spectral.render.plan import RenderPlan, tiles
+from spectral.render.plan import RenderPlan, track_regions
 from spectral.scene import LoadedScene
 from spectral.scene.materials import ImageTexture
 from spectral.scene.model import MeshObject
@@ -90,7 +90,8 @@ def _plan_header(plan: RenderPlan) -> dict:
     return {"scene_hash": plan.scene_hash, "width": plan.width, "height": plan.height,
             "seed": plan.seed, "tile": plan.tile, "integrator": plan.integrator,
             "tracks": [{"name": t.name, "total": t.total, "photon_mode": t.photon_mode,
-                        "steps": [list(s) for s in t.steps]} for t in plan.tracks]}
+                        "per_step": t.per_step, "steps": [list(s) for s in t.steps]}
+                       for t in plan.tracks]}
 
 
 @dataclass
@@ -126,6 +127,9 @@ class Checkpoint:
             if saved["total"] != t.total:
                 raise CheckpointError(f"{p}: checkpoint has {what} = {saved['total']}, this "
                                       f"render {what} = {t.total}")
+            if saved.get("per_step", 0) != t.per_step:
+                raise CheckpointError(f"{p}: checkpoint has {saved.get('per_step', 0)} "
+                                      f"photons per pass, this render {t.per_step}")
             if [tuple(s) for s in saved["steps"]] != list(t.steps):
                 raise CheckpointError(f"{p}: checkpoint splits the {t.what} into other "
                                       "steps (spp_per_pass or the photon batch differs)")
@@ -230,8 +234,7 @@ def _assemble(path: Path, header: dict, arrays: dict) -> Checkpoint:
         film.sums[...] = arrays[f"{name}.sums"]
         film.count[...] = arrays[f"{name}.count"]
         film.rays = int(header["rays"][i])
-        regions = (((0, 0, w, h),) if name == "light"
-                   else tiles(w, h, int(header["tile"])))
+        regions = track_regions(name, w, h, int(header["tile"]))
         _check_consistent(film, arrays[f"{name}.steps"], regions,
                           [tuple(s) for s in t["steps"]], name)
         films.append(film)

@@ -6,7 +6,9 @@ A render is one or two **tracks**, each an independent estimate of the image:
   (its slots), the samples per pixel cut into passes (its steps); unit (tile k, pass p)
   renders samples [s0, s1) of tile k;
 - a *photon* track (light tracing): one slot, the whole image, and the photons cut into
-  batches (its steps); unit (0, b) traces photons [a, b).
+  batches (its steps); unit (0, b) traces photons [a, b);
+- a *photon-mapping* track (sppm): one slot, the whole image, one pass a step; unit (0, p)
+  is pass p, one camera sample per pixel and ``per_step`` photons.
 
 A unit's result depends only on the scene, the seed and the unit, so units run in any order,
 on any thread, process or machine; :class:`~spectral.render.film.Progress` merges them per
@@ -26,11 +28,18 @@ TILE = 32                  # tile side of a local render (pixels)
 PHOTON_BATCH = 1 << 16     # photons per unit of a photon track
 DISTRIBUTED_TILES = (64, 512)  # tile sides the automatic choice for Dask stays within
 
-INTEGRATORS = ("whitted", "light", "both", "path", "path+light")
+INTEGRATORS = ("whitted", "light", "both", "path", "path+light", "sppm")
 CAMERA_TRACK = {"whitted": "whitted", "both": "whitted", "path": "path",
                 "path+light": "path"}       # the camera track of each integrator
 PHOTON_MODE = {"light": PHOTONS_ALL, "both": PHOTONS_CAUSTIC,
                "path+light": PHOTONS_DELTA_CAUSTIC}  # the photon track's, where it has one
+
+
+def track_regions(name: str, width: int, height: int, tile: int):
+    """The slots of a track: tiles for a camera track, the whole image otherwise."""
+    if name in ("light", "sppm"):
+        return ((0, 0, width, height),)
+    return tiles(width, height, tile)
 
 
 def tiles(width: int, height: int, tile: int) -> tuple[tuple[int, int, int, int], ...]:
@@ -85,11 +94,12 @@ def auto_tile(width: int, height: int, threads: int) -> int:
 class Track:
     """One estimate of the image: slots (image regions) × steps (sample or photon ranges)."""
 
-    name: str                                   # "whitted", "path" or "light"
+    name: str                                   # "whitted", "path", "light" or "sppm"
     regions: tuple[tuple[int, int, int, int], ...]
     steps: tuple[tuple[int, int], ...]
     total: int                                  # samples per pixel, or photons
     photon_mode: int = PHOTONS_ALL              # photon tracks: which paths they splat
+    per_step: int = 0                           # sppm: photons per pass
 
     @property
     def photons(self) -> bool:
@@ -190,4 +200,7 @@ def make_plan(width: int, height: int, *, integrator: str, spp: int, photons: in
     if integrator in PHOTON_MODE:
         tracks.append(photon_track(width, height, photons, PHOTON_MODE[integrator],
                                    photon_batch))
+    if integrator == "sppm":
+        tracks.append(Track("sppm", ((0, 0, width, height),),
+                            tuple((p, p + 1) for p in range(spp)), spp, per_step=photons))
     return RenderPlan(width, height, seed, tile, integrator, tuple(tracks), scene_hash)

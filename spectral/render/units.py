@@ -84,9 +84,20 @@ class Runner:
                     "light only where the scene has bounded objects)")
             raise UserError(f"light tracing needs {what}", source=job.loaded.source,
                             field="lights")
-        self._kernels = [_kernel(t.name) for t in plan.tracks]
+        self._kernels = [None if t.name == "sppm" else _kernel(t.name) for t in plan.tracks]
         for kernel in self._kernels:
-            wp.load_module(kernel.module, device=job.device)
+            if kernel is not None:
+                wp.load_module(kernel.module, device=job.device)
+        self._sppm = None
+        if plan.track("sppm") is not None:
+            if self.packed.emitted_power <= 0.0:
+                raise UserError("photon mapping needs a light that emits photons (point, "
+                                "spot, area, beam, or directional with bounded objects)",
+                                source=job.loaded.source, field="lights")
+            from spectral.render.photon_pass import PhotonPass
+            self._sppm = PhotonPass(wp, job.device, plan.width, plan.height,
+                                    plan.track("sppm").per_step,
+                                    job.loaded.model.render.photon_radius_px)
         self._local = threading.local()  # launch buffers, one set per worker thread
         self._wp = wp
 
@@ -97,7 +108,9 @@ class Runner:
             bufs = self._local.bufs = {}
         if track not in bufs:
             t = plan.tracks[track]
-            if t.photons:
+            if t.name == "sppm":
+                bufs[track] = self._sppm.buffers()
+            elif t.photons:
                 n = max(b - a for a, b in t.steps)
                 bufs[track] = (wp.zeros(plan.width * plan.height, dtype=wp.vec3, device=dev),
                                wp.zeros(n, dtype=int, device=dev))
@@ -109,22 +122,26 @@ class Runner:
 
     def run(self, u: Unit) -> UnitResult:
         """Launch unit ``u``; its float32 sums (a copy) and the rays it cast."""
-        wp, plan = self._wp, self.job.plan
+        wp, plan, dev = self._wp, self.job.plan, self.job.device
         t = plan.tracks[u.track]
         sc, cam = self.packed.scene, self.packed.camera
-        out, rays_buf = self._buffers(u.track)
+        bufs = self._buffers(u.track)
         a, b = t.steps[u.step]
         t0 = time.perf_counter()
-        if t.photons:
+        if t.name == "sppm":
+            values, rays = self._sppm.run(sc, cam, plan.seed, u.step, t.total, bufs)
+        elif t.photons:
+            out, rays_buf = bufs
             out.zero_()
             rays_buf.zero_()
-            wp.launch(self._kernels[u.track], dim=b - a, device=self.job.device,
+            wp.launch(self._kernels[u.track], dim=b - a, device=dev,
                       inputs=[sc, cam, a, t.total, t.photon_mode, out, rays_buf])
             values = out.numpy().reshape(plan.height, plan.width, 3).copy()
             rays = int(rays_buf.numpy()[:b - a].sum())
         else:
+            out, rays_buf = bufs
             x, y, w, h = t.regions[u.slot]
-            wp.launch(self._kernels[u.track], dim=w * h, device=self.job.device,
+            wp.launch(self._kernels[u.track], dim=w * h, device=dev,
                       inputs=[sc, cam, x, y, w, a, b, t.total, out, rays_buf])
             values = out.numpy()[:w * h].reshape(h, w, 3).copy()
             rays = int(rays_buf.numpy()[:w * h].sum())

@@ -121,11 +121,13 @@ class Render(Model):
         "(the rasterizer takes auto as 0).", unit="stops")
     tonemap: Literal["none", "reinhard"] = described(
         "none", "Display tone mapping: none, or Reinhard's XYZ·1/(1 + Y).")
-    integrator: Literal["whitted", "light", "both", "path", "path+light"] = described(
+    integrator: Literal["whitted", "light", "both", "path", "path+light", "sppm"] = described(
         "whitted", "Backward tracing from the eye (whitted), forward tracing from the lights "
         "(light), their sum with each path counted once (both), path tracing with light "
         "bouncing between all surfaces and no ambient term (path), or path tracing plus "
-        "the light tracer's caustics of point, spot and beam lights (path+light).")
+        "the light tracer's caustics of point, spot and beam lights (path+light), or "
+        "progressive photon mapping, which also finds caustics seen in mirrors and through "
+        "glass (sppm: spp passes of photons photons each).")
     filter: Literal["box", "gaussian"] = described(
         "gaussian", "Pixel filter: box (uniform over the pixel) or gaussian (σ = 0.5 px, cut "
         "at 1.5 px).")
@@ -152,8 +154,11 @@ class Render(Model):
         "at the d line (587.56 nm), so white light does not split.", eq="(10)")
     background: Background = described(Background(), "What escaping rays see.")
     photons: Annotated[int, Field(ge=0)] = described(
-        0, "Photons traced by light tracing (integrator light, both or path+light); 0: 8 "
-        "per pixel.")
+        0, "Photons traced by light tracing (integrator light, both or path+light), or per "
+        "pass of photon mapping (sppm); 0: 8 per pixel.")
+    photon_radius_px: Positive = described(
+        2.0, "Photon mapping's gather radius in the first pass, in pixel widths at the "
+        "visible point; it shrinks pass by pass (r_i² ∝ i^(α−1), α = 2/3).", unit="px")
     polarisation: bool = described(
         False, "Follow the polarisation of light: Stokes vectors per wavelength through the "
         "Mueller matrices of every interface (the light tracer), measurement rows back from "
