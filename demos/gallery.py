@@ -47,11 +47,21 @@ ENTRIES = [
     ("rainbow", "rainbow", {"photons": 24_000_000, "size": (360, 360)},
      "Parallel white light on a water drop: the primary bow at 42°, the secondary at 51°, "
      "colours in opposite order, Alexander's dark band between them."),
+    ("whitted-path", "whitted", {"integrator": "path", "spp": 64, "size": (512, 512)},
+     "S1 path traced: the floor lit by the floor (the spheres' undersides), the mirror "
+     "sphere's reflection of the glass one and its caustic-free shadow; no ambient term."),
+    ("prism-mirror", "prism-mirror", {"spp": 256, "size": (320, 240)},
+     "Newton's spectrum seen in a mirror, an S D S path (beam → prism → screen → mirror → "
+     "eye) that only progressive photon mapping finds: Whitted, path and path+light show a "
+     "blank mirror. The fine bands in the blue are the passes' wavelengths; more passes "
+     "blend them."),
 ]
 
 
 def command(scene: str, opts: dict, out: str) -> str:
     parts = ["spectral render", scene]
+    if "integrator" in opts:
+        parts.append(f"--integrator {opts['integrator']}")
     if "spp" in opts:
         parts.append(f"--spp {opts['spp']}")
     if "size" in opts:
