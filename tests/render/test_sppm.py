@@ -104,3 +104,19 @@ def test_an_sppm_render_resumes_to_the_same_image(tmp_path, same_image):
     part = render(data, threads=2, checkpoint=ck, time_budget=1e-9)
     assert part.spp < 4
     same_image(render(data, threads=2, checkpoint=ck, resume=True), full)
+
+
+def test_newtons_spectrum_in_a_mirror():
+    """prism-mirror: the spectrum on the screen seen in a mirror (beam → prism → screen →
+    mirror → eye). sppm shows it, in order (the long wavelengths deviated least: nearer the
+    top of the screen's reflection, as on the screen); path+light cannot."""
+    kw = dict(size=(64, 48), spp=8, photons=100_000, threads=2)
+    sppm = render("prism-mirror", **kw).xyz
+    plus = render("prism-mirror", integrator="path+light", **kw).xyz
+    bright = sppm[..., 1] > 0.2 * sppm[..., 1].max()
+    assert bright.sum() >= 10
+    assert plus[..., 1][bright].sum() < 0.05 * sppm[..., 1][bright].sum()
+    rows = np.arange(sppm.shape[0])[:, None] * np.ones(sppm.shape[1])
+    centroid = lambda w: (rows * w).sum() / w.sum()  # noqa: E731
+    X, Z = sppm[..., 0], sppm[..., 2]
+    assert centroid(X * (X > Z)) < centroid(Z * (Z > X)) - 2   # red above blue, in rows
