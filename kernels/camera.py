@@ -10,9 +10,9 @@ radial CDF.
 import warp as wp
 
 from kernels.codes import CAMERA_ORTHOGRAPHIC, CAMERA_THIN_LENS, FILTER_BOX
-from kernels.rng import (CAMERA_LENS_U, CAMERA_LENS_V, CAMERA_WAVELENGTH, PIXEL_ROT_LAMBDA,
-                         PIXEL_ROT_X, PIXEL_ROT_Y, PIXEL_SLOT, R2_A1, R2_A2, hash4, lattice1,
-                         rand01, stratified1)
+from kernels.rng import (CAMERA_LENS_U, CAMERA_LENS_V, PIXEL_ROT_LAMBDA, PIXEL_ROT_X,
+                         PIXEL_ROT_Y, PIXEL_SLOT, R2_A1, R2_A2, WEYL_LAMBDA, hash4, lattice1,
+                         rand01)
 from kernels.spectra import sample_visible
 from kernels.structs import CameraK
 
@@ -66,18 +66,19 @@ def camera_ray(cam: CameraK, px: float, py: float, lens_u: float, lens_v: float)
 
 
 @wp.func
-def camera_sample(cam: CameraK, seed: int, px: int, py: int, pixel: int, s: int, spp: int,
+def camera_sample(cam: CameraK, seed: int, px: int, py: int, pixel: int, s: int,
                   rot_x: wp.uint32, rot_y: wp.uint32, rot_lambda: wp.uint32):
-    """Camera sample ``s`` of ``spp`` of pixel (px, py): (origin, direction, wavelengths).
+    """Camera sample ``s`` of pixel (px, py): (origin, direction, wavelengths).
 
-    Positions follow the R2 lattice rotated by (rot_x, rot_y); hero wavelengths are
-    stratified over the pixel's spp samples in an order permuted by ``rot_lambda``,
-    independently of the positions, so the wavelength a sample carries does not depend on
-    where in the pixel it lands. Every camera integrator draws its rays here.
+    Positions follow the R2 sequence rotated by (rot_x, rot_y), hero wavelengths a third
+    additive recurrence (the golden ratio's, rotated by ``rot_lambda``): together a 3-D
+    Kronecker sequence, so every prefix of a pixel's samples is evenly spread in position
+    and wavelength jointly. A render stopped early (``--time``, a signal) has the noise of
+    one planned for the samples it has; ``spp`` does not enter. Every camera integrator
+    draws its rays here.
     """
     off = filter_offset(cam.filter, lattice1(s, rot_x, R2_A1), lattice1(s, rot_y, R2_A2))
-    wl = sample_visible(stratified1(s, spp, rot_lambda, rand01(seed, pixel, s,
-                                                               CAMERA_WAVELENGTH)))
+    wl = sample_visible(lattice1(s, rot_lambda, WEYL_LAMBDA))
     lens_u = float(0.5)
     lens_v = float(0.5)
     if cam.kind == CAMERA_THIN_LENS:

@@ -229,8 +229,8 @@ def trace_camera_path(sc: SceneK, o0: wp.vec3, d0: wp.vec3, wl0: Wavelengths, pi
 
 @wp.kernel
 def render_path(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: int, s1: int,
-                spp: int, out_xyz: wp.array(dtype=wp.vec3), out_rays: wp.array(dtype=int)):
-    """XYZ sums over samples [s0, s1) of spp of the pixels of one tile (a thread a pixel),
+                out_xyz: wp.array(dtype=wp.vec3), out_rays: wp.array(dtype=int)):
+    """XYZ sums over samples [s0, s1) of the pixels of one tile (a thread a pixel),
     the camera samples of the Whitted kernel (:func:`kernels.camera.camera_sample`)."""
     tid = wp.tid()
     px = x0 + tid % tile_w
@@ -242,7 +242,7 @@ def render_path(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: int
     acc = wp.vec3(0.0)
     rays = int(0)
     for s in range(s0, s1):
-        o, d, wl = camera_sample(cam, sc.seed, px, py, pixel, s, spp, rot1, rot2, rotl)
+        o, d, wl = camera_sample(cam, sc.seed, px, py, pixel, s, rot1, rot2, rotl)
         L, r = trace_camera_path(sc, o, d, wl, pixel, s)
         acc += radiance_to_xyz(sc.cmf, wl, L, sc.cmf_norm)
         rays += r

@@ -129,17 +129,17 @@ def camera_path(sc: SceneK, cam: CameraK, o0: wp.vec3, d0: wp.vec3, wl0: Wavelen
 
 
 @wp.kernel
-def sppm_camera(sc: SceneK, cam: CameraK, sample: int, spp: int, lam: wp.vec4,
-                pdf: wp.vec4, radius_px: float, vps: wp.array(dtype=VisiblePoint),
+def sppm_camera(sc: SceneK, cam: CameraK, sample: int, lam: wp.vec4, pdf: wp.vec4,
+                radius_px: float, vps: wp.array(dtype=VisiblePoint),
                 points: wp.array(dtype=wp.vec3), out_xyz: wp.array(dtype=wp.vec3),
                 out_rays: wp.array(dtype=int)):
-    """Pass ``sample`` of ``spp`` for every pixel (a thread a pixel): the XYZ of what the
-    camera path finds itself, and its visible point."""
+    """Pass ``sample`` for every pixel (a thread a pixel): the XYZ of what the camera path
+    finds itself, and its visible point."""
     pixel = wp.tid()
     px = pixel % cam.width
     py = pixel / cam.width
     rot1, rot2, rotl = pixel_rotations(sc.seed, pixel)
-    o, d, wl_own = camera_sample(cam, sc.seed, px, py, pixel, sample, spp, rot1, rot2, rotl)
+    o, d, wl_own = camera_sample(cam, sc.seed, px, py, pixel, sample, rot1, rot2, rotl)
     wl = make_wavelengths(lam, pdf)      # the pass's wavelengths, shared with its photons
     L, rays, vp = camera_path(sc, cam, o, d, wl, pixel, sample, radius_px)
     vps[pixel] = vp

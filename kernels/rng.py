@@ -1,9 +1,11 @@
 """Counter-based random numbers: a PCG hash of (seed, pixel, sample, dimension).
 
 Every random number is a pure function of its coordinates, so a render is the same whatever
-the tiling, the number of threads or the device. Pixel positions use the R2 rank-1 lattice
-(Roberts 2018) in 32-bit fixed point, rotated per pixel (Cranley–Patterson), which stratifies
-any sample count; wavelengths are stratified in an order permuted independently of it.
+the tiling, the number of threads or the device. A pixel's camera samples follow a 3-D
+Kronecker sequence in 32-bit fixed point: the R2 sequence (Roberts 2018) for the position
+and the golden ratio's for the hero wavelength, rotated per pixel (Cranley–Patterson), so
+every prefix of them is evenly spread (a render stopped early is as good as one planned for
+the samples it has).
 
 The table of dimensions
 -----------------------
@@ -12,8 +14,8 @@ Every random number a kernel draws is named here; two uses never share coordinat
 ================  ===========================================  ===============================
 stream            coordinates                                  hash input
 ================  ===========================================  ===============================
-camera            lens u, lens v, wavelength jitter            ``rand01(seed, pixel, s, 4|5|6)``
-pixel constants   lattice rotations x, y; wavelength order     ``hash4(seed, pixel, 7, 1|2|3)``
+camera            lens u, lens v                               ``rand01(seed, pixel, s, 4|5)``
+pixel constants   sequence rotations x, y, wavelength          ``hash4(seed, pixel, 7, 1|2|3)``
 photon emission   light pick, position/direction (4), λ jitter ``rand01(seed, k, 1, 0..5)``
 photon bounce     event choice, roulette, lens u, v (splat)    ``rand01(seed, k, 2 + depth, 0..3)``
 STREAM_LIGHT      direct light: (branch, light i, sample j, a)  ``event_rand(..., i·2048 + 2j + a)``
@@ -25,8 +27,8 @@ STREAM_EMIT       sppm photon: light pick, position/direction  ``event_rand(...,
 
 ``s`` is the camera sample, ``k`` the photon index, ``a`` an axis (0, 1, ...); an sppm
 photon's event streams use ``(seed, k, −2, ...)`` (kernels.photon_map.PHOTON_SLOT), the
-light tracer's frosted lobes ``(seed, k, −1, ...)``. The camera
-and photon rows keep four hash inputs; the event streams hash five,
+light tracer's frosted lobes ``(seed, k, −1, ...)``. The camera and photon rows keep four
+hash inputs; the event streams hash five,
 ``(seed, pixel, sample, stream·2²⁴ + branch, index)``, where ``branch`` counts the rays of a
 camera sample (the Whitted stack's pops, or a path's bounces) up to 2²⁴, and ``index`` packs
 a light (up to 2¹⁹ of them), one of its at most 1024 samples and an axis. The packing is
@@ -45,7 +47,6 @@ STREAM_EMIT = 5
 
 CAMERA_LENS_U = 4
 CAMERA_LENS_V = 5
-CAMERA_WAVELENGTH = 6
 PIXEL_SLOT = 7              # the sample slot of the per-pixel constants
 PIXEL_ROT_X = 1
 PIXEL_ROT_Y = 2
@@ -60,6 +61,7 @@ LIGHT_SAMPLE_STRIDE = 2048  # index = light·2048 + 2·sample + axis (samples <=
 
 R2_A1 = wp.constant(wp.uint32(3242174889))   # 0.7548776662 · 2^32 (plastic number)
 R2_A2 = wp.constant(wp.uint32(2447445413))   # 0.5698402910 · 2^32
+WEYL_LAMBDA = wp.constant(wp.uint32(2654435769))  # 0.6180339887 · 2^32 (golden ratio)
 PCG_MUL = wp.constant(wp.uint32(747796405))
 PCG_INC = wp.constant(wp.uint32(2891336453))
 PCG_OUT = wp.constant(wp.uint32(277803737))
@@ -116,53 +118,3 @@ def light_index(light: int, k: int, axis: int) -> int:
 def lattice1(sample: int, rot: wp.uint32, a: wp.uint32) -> float:
     """frac(rot + sample·a) in 32-bit fixed point: exact for any sample count."""
     return u32_to_unit(rot + wp.uint32(sample) * a)
-
-
-K_M1 = wp.constant(wp.uint32(0xE170893D))
-K_M2 = wp.constant(wp.uint32(0x0929EB3F))
-K_M3 = wp.constant(wp.uint32(0x6935FA69))
-K_M4 = wp.constant(wp.uint32(0x74DCB303))
-K_M5 = wp.constant(wp.uint32(0x9E501CC3))
-K_M6 = wp.constant(wp.uint32(0xC860A3DF))
-
-
-@wp.func
-def permute(i: int, n: int, seed: wp.uint32) -> int:
-    """A pseudo-random permutation of [0, n) (Kensler 2013, correlated multi-jittered
-    sampling): decorrelates one stratified dimension from another."""
-    w = wp.uint32(n - 1)
-    w = w | (w >> wp.uint32(1))
-    w = w | (w >> wp.uint32(2))
-    w = w | (w >> wp.uint32(4))
-    w = w | (w >> wp.uint32(8))
-    w = w | (w >> wp.uint32(16))
-    x = wp.uint32(i)
-    p = seed
-    for _k in range(64):  # cycle-walking; leaves the loop on the first value below n
-        x = x ^ p
-        x = x * K_M1
-        x = x ^ (p >> wp.uint32(16))
-        x = x ^ ((x & w) >> wp.uint32(4))
-        x = x ^ (p >> wp.uint32(8))
-        x = x * K_M2
-        x = x ^ (p >> wp.uint32(23))
-        x = x ^ ((x & w) >> wp.uint32(1))
-        x = x * (wp.uint32(1) | (p >> wp.uint32(27)))
-        x = x * K_M3
-        x = x ^ ((x & w) >> wp.uint32(11))
-        x = x * K_M4
-        x = x ^ ((x & w) >> wp.uint32(2))
-        x = x * K_M5
-        x = x ^ ((x & w) >> wp.uint32(2))
-        x = x * K_M6
-        x = x & w
-        x = x ^ (x >> wp.uint32(5))
-        if x < wp.uint32(n):
-            return int((x + p) % wp.uint32(n))
-    return i % n
-
-
-@wp.func
-def stratified1(sample: int, n: int, seed: wp.uint32, jitter: float) -> float:
-    """The sample's stratum of [0, 1) in a random order, jittered within it."""
-    return (float(permute(sample, n, seed)) + jitter) / float(n)

@@ -240,9 +240,9 @@ def camera_rows(cam: CameraK, d: wp.vec3):
 
 @wp.kernel
 def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: int,
-                   s1: int, spp: int, out_xyz: wp.array(dtype=wp.vec3),
+                   s1: int, out_xyz: wp.array(dtype=wp.vec3),
                    out_rays: wp.array(dtype=int)):
-    """XYZ sums over samples [s0, s1) of spp of the pixels of one tile (a thread a pixel),
+    """XYZ sums over samples [s0, s1) of the pixels of one tile (a thread a pixel),
     each sample from :func:`kernels.camera.camera_sample`."""
     tid = wp.tid()
     px = x0 + tid % tile_w
@@ -262,7 +262,7 @@ def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: 
     srow = wp.zeros(shape=STACK, dtype=wp.mat44)
     sx = wp.zeros(shape=STACK, dtype=wp.vec3)
     for s in range(s0, s1):
-        o, d, wl = camera_sample(cam, sc.seed, px, py, pixel, s, spp, rot1, rot2, rotl)
+        o, d, wl = camera_sample(cam, sc.seed, px, py, pixel, s, rot1, rot2, rotl)
         row, x = camera_rows(cam, d)
         L, r = trace_whitted(sc, o, d, wl, pixel, s, row, x, so, sd, st, smed, sint, slen,
                              srow, sx)

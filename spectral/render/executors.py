@@ -36,7 +36,8 @@ def make_job(loaded: LoadedScene, plan: RenderPlan, device: str = "cpu", hook=No
     """The job of a render; the base directory is made absolute so relative mesh and texture
     paths resolve the same on a worker whose working directory differs."""
     ident = json.dumps([plan.scene_hash, plan.width, plan.height, plan.seed, plan.tile,
-                        [(t.name, t.steps, t.photon_mode) for t in plan.tracks], device])
+                        [(t.name, t.steps, t.photon_mode, t.per_step) for t in plan.tracks],
+                        device])
     key = hashlib.sha256(ident.encode()).hexdigest()
     return Job(key, loaded.model, loaded.source, str(Path(loaded.base_dir).resolve()), plan,
                device, hook)

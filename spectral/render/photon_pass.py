@@ -59,15 +59,15 @@ class PhotonPass:
                 "photon_rays": wp.zeros(self.photons, dtype=int, device=dev),
                 "grid": wp.HashGrid(128, 128, 128, device=dev)}
 
-    def run(self, sc, cam, seed: int, index: int, passes: int, bufs) -> tuple[np.ndarray, int]:
-        """Pass ``index`` of ``passes``: its (H, W, 3) XYZ image and the rays it cast."""
+    def run(self, sc, cam, seed: int, index: int, bufs) -> tuple[np.ndarray, int]:
+        """Pass ``index``: its (H, W, 3) XYZ image and the rays it cast."""
         wp, dev, k = self.wp, self.device, self.k
         lam, pdf = pass_wavelengths(seed, index)
         lam, pdf = wp.vec4(*map(float, lam)), wp.vec4(*map(float, pdf))
         radius = self.radius_px * radius_scale(index)
         n = self.width * self.height
         wp.launch(k.sppm_camera, dim=n, device=dev,
-                  inputs=[sc, cam, index, passes, lam, pdf, radius, bufs["vps"],
+                  inputs=[sc, cam, index, lam, pdf, radius, bufs["vps"],
                           bufs["points"], bufs["xyz"], bufs["rays"]])
         r = bufs["vps"].numpy()["radius"]
         r = r[r > 0]

@@ -129,7 +129,7 @@ class Runner:
         a, b = t.steps[u.step]
         t0 = time.perf_counter()
         if t.name == "sppm":
-            values, rays = self._sppm.run(sc, cam, plan.seed, u.step, t.total, bufs)
+            values, rays = self._sppm.run(sc, cam, plan.seed, u.step, bufs)
         elif t.photons:
             out, rays_buf = bufs
             out.zero_()
@@ -142,7 +142,7 @@ class Runner:
             out, rays_buf = bufs
             x, y, w, h = t.regions[u.slot]
             wp.launch(self._kernels[u.track], dim=w * h, device=dev,
-                      inputs=[sc, cam, x, y, w, a, b, t.total, out, rays_buf])
+                      inputs=[sc, cam, x, y, w, a, b, out, rays_buf])
             values = out.numpy()[:w * h].reshape(h, w, 3).copy()
             rays = int(rays_buf.numpy()[:w * h].sum())
         return UnitResult(u, values, rays, time.perf_counter() - t0, self.packed.n_triangles)
