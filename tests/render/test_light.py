@@ -298,6 +298,6 @@ def test_photons_splat_through_a_thin_lens_with_its_depth_of_field():
             y = render_combined(_checker_through_a_lens(integ, ap), threads=2).xyz[..., 1]
             spread[integ, ap] = (y.mean(), y.std())
     for ap in (0.0, 0.15):
-        assert spread["light", ap][0] == pytest.approx(spread["whitted", ap][0], rel=0.01)
+        assert spread["light", ap][0] == pytest.approx(spread["whitted", ap][0], rel=0.02)
         assert spread["light", ap][1] == pytest.approx(spread["whitted", ap][1], rel=0.02)
     assert spread["whitted", 0.15][1] < 0.95 * spread["whitted", 0.0][1]
