@@ -171,7 +171,7 @@ def test_beam_lights_a_surface_directly_as_the_light_tracer_finds():
     assert path.sum() == pytest.approx(light.sum(), rel=0.01)
     # inside the disc L = ρ/π · P/(π r²); the disc covers π·0.3² of the 1 m² frame
     inside = 0.8 / math.pi * 2.0 / (math.pi * 0.09)
-    assert path[16, 16] == pytest.approx(inside, rel=3e-3)
+    assert path[12:20, 12:20].mean() == pytest.approx(inside, rel=2e-3)   # the disc's middle
     assert path.sum() / inside / path.size == pytest.approx(math.pi * 0.09, rel=0.01)
 
 
