@@ -95,3 +95,14 @@ def pixel_rotations(seed: int, pixel: int):
     return (hash4(seed, pixel, PIXEL_SLOT, PIXEL_ROT_X), hash4(seed, pixel, PIXEL_SLOT,
                                                                PIXEL_ROT_Y),
             hash4(seed, pixel, PIXEL_SLOT, PIXEL_ROT_LAMBDA))
+
+
+@wp.func
+def tile_pixel(cam: CameraK, x0: int, y0: int, tile_w: int, tid: int):
+    """Thread ``tid``'s pixel in the tile at (x0, y0) of width tile_w: (px, py, index);
+    index −1 past the image's edge."""
+    px = x0 + tid % tile_w
+    py = y0 + tid / tile_w
+    if px >= cam.width or py >= cam.height:
+        return px, py, -1
+    return px, py, py * cam.width + px

@@ -29,7 +29,7 @@ dispersive refraction keeps only the hero.
 import warp as wp
 
 from kernels.bsdf import lobe_albedos, mean_carried, sample_smooth, smooth_f, smooth_pdf
-from kernels.camera import camera_sample, pixel_rotations
+from kernels.camera import camera_sample, pixel_rotations, tile_pixel
 from kernels.codes import LIGHT_BEAM, LIGHT_RECT, LIGHT_SPHERE
 from kernels.interface import SurfaceEvent, follow_event, surface_event
 from kernels.lights import area_light_pdf, beam_irradiance, sample_light_at
@@ -125,6 +125,32 @@ def delta_share(ev: SurfaceEvent, terminated: int) -> float:
 
 
 @wp.func
+def next_hit(sc: SceneK, o: wp.vec3, d: wp.vec3, media: wp.vec4i, count: int, thr: wp.vec4,
+             lam: wp.vec4):
+    """The next hit along a path and the throughput after the medium crossed to it (Beer),
+    or, for a ray that escapes, the background it sees (none from inside an absorbing
+    medium, which never ends)."""
+    hit = intersect_scene(sc, o, d, 1.0e30)
+    cur = medium_top(media, count)
+    if hit.found == 0:
+        if cur < 0 or sc.materials[cur].absorb < 0:
+            return hit, thr, wp.cw_mul(thr, background(sc, d, lam))
+        return hit, thr, wp.vec4(0.0)
+    return hit, wp.cw_mul(thr, absorption4(sc, cur, lam, hit.t)), wp.vec4(0.0)
+
+
+@wp.func
+def surface_albedos(sc: SceneK, hit: Hit, ev: SurfaceEvent, wl: Wavelengths):
+    """The material at ``hit``, its colour C(λ), the smooth lobes' albedos and their sum,
+    and the total with the event's branches: what a path's next event is chosen by."""
+    m = sc.materials[hit.material]
+    C = surface_colour(sc, m, hit.uv, wl.lam)
+    q = lobe_albedos(m, C, wl.terminated)
+    q_smooth = q[0] + q[1] + q[2]
+    return m, C, q, q_smooth, q_smooth + delta_share(ev, wl.terminated)
+
+
+@wp.func
 def russian_roulette(thr: wp.vec4, terminated: int, u: float) -> float:
     """The factor a surviving path's throughput is divided by, 0 for a path that ends:
     it goes on with probability its throughput (a hero alone carries its companions'
@@ -185,14 +211,11 @@ def trace_camera_path(sc: SceneK, o0: wp.vec3, d0: wp.vec3, wl0: Wavelengths, pi
     pdf_prev = float(0.0)
     plen = float(0.0)
     for bounce in range(sc.max_depth + 2):
-        hit = intersect_scene(sc, o, d, 1.0e30)
+        hit, thr, seen = next_hit(sc, o, d, media, count, thr, wl.lam)
         rays += 1
-        cur = medium_top(media, count)
         if hit.found == 0:
-            if cur < 0 or sc.materials[cur].absorb < 0:
-                L += wp.cw_mul(thr, background(sc, d, wl.lam))
+            L += seen
             break
-        thr = wp.cw_mul(thr, absorption4(sc, cur, wl.lam, hit.t))
         plen += hit.t
         branch = bounce + 1
         ev = surface_event(sc, hit, d, media, count, wl, carried_unit(wl), sc.seed, pixel,
@@ -200,22 +223,18 @@ def trace_camera_path(sc: SceneK, o0: wp.vec3, d0: wp.vec3, wl0: Wavelengths, pi
         L += wp.cw_mul(thr, emitted(sc, hit, ev.ng, ev.front != 0, d, wl.lam, pdf_prev))
         if bounce > sc.max_depth:
             break
-        m = sc.materials[hit.material]
-        C = surface_colour(sc, m, hit.uv, wl.lam)
-        q = lobe_albedos(m, C, wl.terminated)
-        q_smooth = q[0] + q[1] + q[2]
-        q_delta = delta_share(ev, wl.terminated)
-        if q_smooth + q_delta <= 0.0:
+        m, C, q, q_smooth, q_total = surface_albedos(sc, hit, ev, wl)
+        if q_total <= 0.0:
             break
-        p_smooth = q_smooth / (q_smooth + q_delta)
+        p_smooth = q_smooth / q_total
         if q_smooth > 0.0:
             Ld, r = direct_light(sc, m, C, q, p_smooth, hit, ev.ng, ev.ns, -d, wl.lam, plen,
                                  pixel, sample, branch)
             L += wp.cw_mul(thr, Ld)
             rays += r
         alive, o, d, thr, media, count, wl, pdf_prev = scatter(
-            sc, ev, m, C, q, p_smooth, q_smooth + q_delta, hit, d, thr, wl, media, count,
-            pixel, sample, branch)
+            sc, ev, m, C, q, p_smooth, q_total, hit, d, thr, wl, media, count, pixel, sample,
+            branch)
         if alive == 0:
             break
         if bounce >= RR_START:
@@ -233,11 +252,9 @@ def render_path(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: int
     """XYZ sums over samples [s0, s1) of the pixels of one tile (a thread a pixel),
     the camera samples of the Whitted kernel (:func:`kernels.camera.camera_sample`)."""
     tid = wp.tid()
-    px = x0 + tid % tile_w
-    py = y0 + tid / tile_w
-    if px >= cam.width or py >= cam.height:
+    px, py, pixel = tile_pixel(cam, x0, y0, tile_w, tid)
+    if pixel < 0:
         return
-    pixel = py * cam.width + px
     rot1, rot2, rotl = pixel_rotations(sc.seed, pixel)
     acc = wp.vec3(0.0)
     rays = int(0)

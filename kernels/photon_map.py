@@ -24,15 +24,15 @@ material or the background lights diffuse surfaces in ``path``, not here.
 
 import warp as wp
 
-from kernels.bsdf import lobe_albedos, smooth_f
+from kernels.bsdf import smooth_f
 from kernels.camera import camera_sample, pixel_rotations
 from kernels.codes import CAMERA_ORTHOGRAPHIC, N_HERO
 from kernels.interface import surface_event
 from kernels.light_trace import choose_light, emit_photon
-from kernels.path_trace import delta_share, direct_light, emitted, russian_roulette, scatter
+from kernels.path_trace import (direct_light, emitted, next_hit, russian_roulette, scatter,
+                                surface_albedos)
 from kernels.rng import STREAM_BSDF, STREAM_EMIT, STREAM_RR, event_rand
-from kernels.scene_query import (absorption4, background, intersect_scene, max4, medium_top,
-                                 surface_colour)
+from kernels.scene_query import max4
 from kernels.spectra import (Wavelengths, carried_unit, make_wavelengths, radiance_to_xyz,
                              spectrum4)
 from kernels.structs import CameraK, SceneK
@@ -82,24 +82,17 @@ def camera_path(sc: SceneK, cam: CameraK, o0: wp.vec3, d0: wp.vec3, wl0: Wavelen
     vp.radius = 0.0
     vp.p = o0
     for bounce in range(sc.max_depth + 1):
-        hit = intersect_scene(sc, o, d, 1.0e30)
+        hit, thr, seen = next_hit(sc, o, d, media, count, thr, wl.lam)
         rays += 1
-        cur = medium_top(media, count)
         if hit.found == 0:
-            if cur < 0 or sc.materials[cur].absorb < 0:
-                L += wp.cw_mul(thr, background(sc, d, wl.lam))
+            L += seen
             break
-        thr = wp.cw_mul(thr, absorption4(sc, cur, wl.lam, hit.t))
         plen += hit.t
         branch = bounce + 1
         ev = surface_event(sc, hit, d, media, count, wl, carried_unit(wl), sc.seed, pixel,
                            sample, branch, 1)
         L += wp.cw_mul(thr, emitted(sc, hit, ev.ng, ev.front != 0, d, wl.lam, 0.0))
-        m = sc.materials[hit.material]
-        C = surface_colour(sc, m, hit.uv, wl.lam)
-        q = lobe_albedos(m, C, wl.terminated)
-        q_smooth = q[0] + q[1] + q[2]
-        q_total = q_smooth + delta_share(ev, wl.terminated)
+        m, C, q, q_smooth, q_total = surface_albedos(sc, hit, ev, wl)
         if q_total <= 0.0:
             break
         p_smooth = q_smooth / q_total
@@ -193,19 +186,14 @@ def sppm_photons(sc: SceneK, first: int, n_total: int, lam: wp.vec4, pdf: wp.vec
     count = int(0)
     rays = int(0)
     for depth in range(sc.max_depth + 1):
-        hit = intersect_scene(sc, o, d, 1.0e30)
+        hit, w, _escaped = next_hit(sc, o, d, media, count, w, wl.lam)
         rays += 1
         if hit.found == 0 or hit.light >= 0:
             break
-        w = wp.cw_mul(w, absorption4(sc, medium_top(media, count), wl.lam, hit.t))
         branch = depth + 1
         ev = surface_event(sc, hit, d, media, count, wl, carried_unit(wl), sc.seed, k,
                            PHOTON_SLOT, branch, 1)
-        m = sc.materials[hit.material]
-        C = surface_colour(sc, m, hit.uv, wl.lam)
-        q = lobe_albedos(m, C, wl.terminated)
-        q_smooth = q[0] + q[1] + q[2]
-        q_total = q_smooth + delta_share(ev, wl.terminated)
+        m, C, q, q_smooth, q_total = surface_albedos(sc, hit, ev, wl)
         if q_smooth > 0.0 and depth > 0:
             gather(sc, vps, grid, r_max, hit.p, ev.ng, d, w, wl, film)
         if q_total <= 0.0:

@@ -16,7 +16,7 @@ weight multiplied by 4 (pbrt-v4's TerminateSecondary); reflected branches keep a
 
 import warp as wp
 
-from kernels.camera import camera_sample, pixel_rotations
+from kernels.camera import camera_sample, pixel_rotations, tile_pixel
 from kernels.codes import LIGHT_RECT, LIGHT_SPHERE, N_HERO
 from kernels.interface import SurfaceEvent, surface_event
 from kernels.polarisation import frame_for
@@ -245,11 +245,9 @@ def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: 
     """XYZ sums over samples [s0, s1) of the pixels of one tile (a thread a pixel),
     each sample from :func:`kernels.camera.camera_sample`."""
     tid = wp.tid()
-    px = x0 + tid % tile_w
-    py = y0 + tid / tile_w
-    if px >= cam.width or py >= cam.height:
+    px, py, pixel = tile_pixel(cam, x0, y0, tile_w, tid)
+    if pixel < 0:
         return
-    pixel = py * cam.width + px
     rot1, rot2, rotl = pixel_rotations(sc.seed, pixel)
     acc = wp.vec3(0.0)
     rays = int(0)
