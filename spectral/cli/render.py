@@ -138,7 +138,7 @@ FLAGS = {"spp": "--spp", "size": "--size", "seed": "--seed", "threads": "--threa
 
 def _outputs(args, scene) -> tuple[Path, Path | None]:
     """The output (default out/SCENE.png) and checkpoint paths, checked before any work."""
-    name = scene.model.scene.name or Path(args.scene).stem
+    name = scene.model.scene.name or ("stdin" if args.scene == "-" else Path(args.scene).stem)
     out = Path(args.output) if args.output else DEFAULT_FOLDER / f"{name}.png"
     if args.frames or args.sweep:
         return out, None
@@ -150,8 +150,9 @@ def _outputs(args, scene) -> tuple[Path, Path | None]:
     return out, ckpt
 
 
-@command("render", "render a scene (Whitted backward tracing; light tracing where the scene "
-         "asks for it)", _add, flags=FLAGS)
+@command("render", "render a scene with its integrator (Whitted, light tracing, both, path "
+         "tracing, path+light or photon mapping) or the one --integrator names", _add,
+         flags=FLAGS)
 def _run(args) -> int:
     scene = load_scene(args.scene)
     if args.workers and not (args.distributed or args.scheduler):
