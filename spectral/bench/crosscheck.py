@@ -151,12 +151,40 @@ def speed(spp: int, runs: int, venv: str = VENV) -> dict | None:
             "mitsuba": mi[2] if mi else None}
 
 
+def photon_speed(photons: int, runs: int, venv: str = VENV, size: int = 128) -> dict:
+    """Light tracing on a caustic both renderers express (a glass ball over a floor under a
+    point light): our photons per second and Mitsuba ``ptracer``'s light paths per second
+    (its spp × pixels paths), medians of ``runs``, and the two images' mean-Y ratio."""
+    data = json.loads(json.dumps(scenes()["glass"]))
+    data["lights"] = [{"type": "point", "position": [0.0, 3.0, 0.0], "intensity": 10.0,
+                       "spectrum": "E"}]
+    data["render"].update(integrator="light", width=size, height=size, photons=photons)
+    spp = max(1, photons // (size * size))
+    mi = run_mitsuba(data, spp, (0,), runs=runs, venv=venv)
+    render(data, photons=10_000)                       # compile and load outside the timing
+    times = []
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        res = render(data)
+        times.append(time.perf_counter() - t0)
+    ours = statistics.median(times)
+    out = {"ours_photons_per_s": photons / ours, "ours_s": ours}
+    if mi is not None and mi[1]:
+        out.update(mitsuba_paths_per_s=spp * size * size / statistics.median(mi[1]),
+                   mitsuba_s=statistics.median(mi[1]),
+                   y_ratio=float(res.xyz[..., 1].mean() / mi[0][0][..., 1].mean()))
+    return out
+
+
 def _parse(argv):
     p = argparse.ArgumentParser(prog="spectral bench mitsuba", description=__doc__)
     p.add_argument("--size", type=int, default=96)
     p.add_argument("--spp", type=int, default=512)
     p.add_argument("--scenes", nargs="*", default=list(scenes()))
-    p.add_argument("--speed", action="store_true", help="also time S1 against Mitsuba")
+    p.add_argument("--speed", action="store_true", help="also time S1 against Mitsuba, and "
+                   "light tracing against its ptracer")
+    p.add_argument("--photons", type=int, default=4_000_000,
+                   help="photons of the light-tracing timing (--speed)")
     p.add_argument("--runs", type=int, default=3)
     p.add_argument("--venv", default=VENV, help=f"Mitsuba's virtual environment ({VENV})")
     return p.parse_args(argv)
@@ -186,5 +214,11 @@ def main(argv: list[str]) -> int:
         print(f"\nS1 512x512 16 spp, path (physically based): ours {s['ours_s']:.2f} s "
               f"({s['rays_per_s'] / 1e6:.2f} M rays/s), Mitsuba 3 {mi:.2f} s: "
               f"ours/Mitsuba = {s['ours_s'] / mi:.2f}x the time")
+        p = photon_speed(a.photons, a.runs, a.venv)
+        print(f"light tracing, glass ball caustic, {a.photons:,} photons: ours "
+              f"{p['ours_photons_per_s'] / 1e6:.2f} M photons/s, Mitsuba 3 ptracer "
+              f"{p['mitsuba_paths_per_s'] / 1e6:.2f} M paths/s: ours = "
+              f"{p['ours_photons_per_s'] / p['mitsuba_paths_per_s']:.2f}x its rate "
+              f"(images' mean Y ratio {p['y_ratio']:.4f})")
     print("agreement:", "yes" if ok else "NO")
     return 0 if ok else 1

@@ -11,6 +11,7 @@ camera ``fov_deg`` (vertical) ``perspective`` ``fov`` with ``fov_axis = "y"``
                               filters differ)
 ``render.max_depth = D``      ``path`` ``max_depth = D + 2`` (ours counts scatterings and
                               lights the last point; Mitsuba counts vertices, camera first)
+integrator ``path``/``light``  ``path`` / ``ptracer`` (light tracing into the camera)
 ``albedo`` ρ (``kd = ρ/π``)   ``diffuse`` ``reflectance = ρ·C`` (two-sided)
 ``kr`` (a mirror)             ``conductor`` ``material = "none"``,
                               ``specular_reflectance = kr``
@@ -143,7 +144,8 @@ def _light(light, field: str) -> dict:
 
 def to_mitsuba(loaded: LoadedScene, spp: int) -> dict:
     """The Mitsuba 3 scene dict of ``loaded`` (``to_world`` as 4×4 row lists, which the
-    runner turns into transforms), rendered by ``path`` into an XYZ film."""
+    runner turns into transforms), rendered by ``path`` (or ``ptracer`` for our light
+    tracing) into an XYZ film."""
     m, r, cam = loaded.model, loaded.model.render, loaded.model.camera
     if cam.type != "perspective":
         raise Unconvertible("camera.type: only a perspective camera converts")
@@ -152,9 +154,12 @@ def to_mitsuba(loaded: LoadedScene, spp: int) -> dict:
                             "Gaussian is not ours)")
     if r.ambient > 0 or not r.fresnel_split:
         raise Unconvertible("render: ambient light and fixed Kr/Kt splits do not convert")
+    integrator = {"path": "path", "light": "ptracer"}.get(r.integrator)
+    if integrator is None:
+        raise Unconvertible(f"render.integrator: path or light converts (got {r.integrator})")
     out: dict = {
         "type": "scene",
-        "integrator": {"type": "path", "max_depth": r.max_depth + 2},
+        "integrator": {"type": integrator, "max_depth": r.max_depth + 2},
         "sensor": {"type": "perspective", "fov": float(cam.fov_deg), "fov_axis": "y",
                    "look_at": {"origin": list(map(float, cam.eye)),
                                "target": list(map(float, cam.look_at)),

@@ -73,3 +73,20 @@ def test_path_agrees_with_mitsuba_path(name):
 def test_the_benchmark_says_when_mitsuba_is_missing(tmp_path, capsys):
     assert crosscheck.main(["--venv", str(tmp_path / "none")]) == 1
     assert "Mitsuba 3 is not installed" in capsys.readouterr().err
+
+
+def test_light_tracing_converts_to_ptracer():
+    data = crosscheck.scenes()["glass"]
+    data["render"]["integrator"] = "light"
+    assert to_mitsuba(load_scene(data), spp=1)["integrator"]["type"] == "ptracer"
+    data["render"]["integrator"] = "both"
+    with pytest.raises(Unconvertible, match="render.integrator"):
+        to_mitsuba(load_scene(data), spp=1)
+
+
+@pytest.mark.skipif(not HAVE_MITSUBA, reason=f"Mitsuba 3 is not installed in {crosscheck.VENV}")
+def test_light_tracing_agrees_with_mitsuba_ptracer():
+    """The photon-speed benchmark's two images are the same caustic scene."""
+    r = crosscheck.photon_speed(400_000, runs=1, size=48)
+    assert r["y_ratio"] == pytest.approx(1.0, abs=0.03)
+    assert r["ours_photons_per_s"] > 0 and r["mitsuba_paths_per_s"] > 0
