@@ -19,6 +19,7 @@ BENCHMARKS = {
     "rays": ("spectral.bench.rays", "raw closest-hit ray casting on an 82k-triangle mesh"),
     "distributed": ("spectral.bench.distributed", "Dask LocalCluster speed-up"),
     "mitsuba": ("spectral.bench.crosscheck", "path tracing against Mitsuba 3 path, and timed"),
+    "stages": ("spectral.bench.stages", "where a Whitted camera sample's time goes"),
 }
 
 

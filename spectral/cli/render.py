@@ -98,7 +98,8 @@ def _add(p: argparse.ArgumentParser) -> None:
                    help="stop at this time budget, keeping the samples done so far")
     p.add_argument("--exposure", type=parse_exposure, default=None, metavar="STOPS|auto",
                    help="exposure of the PNG in stops, or auto (the 99th percentile of the "
-                        "lit pixels' luminance just below white); default the scene's")
+                        "lit pixels' brightest sRGB channel just below white); default the "
+                        "scene's")
     p.add_argument("--integrator", choices=INTEGRATORS, default=None,
                    help="backward (whitted), forward (light), both, path tracing (path), or "
                         "path tracing with the light tracer's caustics (path+light); default "

@@ -18,9 +18,11 @@ out of gamut, for reporting the fraction.
 Exposure
 --------
 A number of stops scales the film by 2**stops. :func:`auto_exposure` picks the stops that put
-the 99th percentile of the luminance of the lit pixels at :data:`AUTO_KEY` (just below
-display white), so at most about 1 % of them clip; :func:`clipped_fraction` is the fraction
-of pixels brighter than display white after exposure and tone mapping.
+the 99th percentile of the lit pixels' brightest linear sRGB channel at :data:`AUTO_KEY`
+(just below display white): for grey that is the luminance, for a saturated spectral colour
+more, since green or blue reach the display's edge at a lower luminance than white does, so
+a spectrum keeps its colours instead of paling towards white; :func:`clipped_fraction` is
+the fraction of pixels brighter than display white after exposure and tone mapping.
 
 Public objects
 --------------
@@ -263,28 +265,35 @@ def out_of_gamut_fraction(xyz_image, exposure_stops: float = 0.0, white: str = "
 
 # Exposure ----------------------------------------------------------------------------------
 
-AUTO_PERCENTILE = 99.0   # of the lit pixels' luminance ...
+AUTO_PERCENTILE = 99.0   # of the lit pixels' brightest linear sRGB channel ...
 AUTO_KEY = 0.9           # ... put just below display white
 AUTO_DECIMALS = 2        # stops are rounded to 1/100, so the JSON's value redoes the PNG
 
 
 def auto_exposure(xyz_image) -> float:
-    """Stops that put the 99th percentile of the lit pixels' Y at :data:`AUTO_KEY`.
+    """Stops that put the 99th percentile of the lit pixels' brightest linear sRGB channel
+    (D65) at :data:`AUTO_KEY`.
 
     "Lit" is Y > 0: a forward-traced spectrum on a dark screen is exposed for the light, not
-    for the black around it. An image with no light gets 0 stops.
+    for the black around it. An image with no light gets 0 stops. For grey pixels the
+    channel is the luminance Y.
 
     Examples
     --------
-    >>> img = np.zeros((10, 10, 3)); img[..., 1] = np.linspace(0.0, 4.0, 100).reshape(10, 10)
+    >>> grey = np.array([0.95047, 1.0, 1.08883])          # D65 white: R = G = B = Y
+    >>> img = np.linspace(0.0, 4.0, 100).reshape(10, 10, 1) * grey
     >>> auto_exposure(img)
     -2.14
     """
-    y = np.asarray(xyz_image, np.float64)[..., 1]
-    lit = y[np.isfinite(y) & (y > 0.0)]
-    if lit.size == 0:
+    xyz = np.asarray(xyz_image, np.float64)
+    y = xyz[..., 1]
+    lit = np.isfinite(y) & (y > 0.0)
+    if not lit.any():
         return 0.0
-    key = float(np.percentile(lit, AUTO_PERCENTILE))
+    brightest = xyz_to_linear_srgb(xyz[lit]).max(axis=-1)
+    key = float(np.percentile(brightest, AUTO_PERCENTILE))
+    if not key > 0.0:
+        return 0.0
     return round(float(np.log2(AUTO_KEY / key)), AUTO_DECIMALS) + 0.0
 
 

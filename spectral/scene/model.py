@@ -117,7 +117,8 @@ class Render(Model):
         "contribution threshold).")
     exposure_stops: float | Literal["auto"] = described(
         0.0, "Display exposure: the image is scaled by 2^exposure_stops before encoding; "
-        "\"auto\" puts the 99th percentile of the lit pixels' luminance just below white "
+        "\"auto\" puts the 99th percentile of the lit pixels' brightest sRGB channel just "
+        "below white "
         "(the rasterizer takes auto as 0).", unit="stops")
     tonemap: Literal["none", "reinhard"] = described(
         "none", "Display tone mapping: none, or Reinhard's XYZ·1/(1 + Y).")

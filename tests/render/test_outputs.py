@@ -107,11 +107,14 @@ def test_repr_png_and_repr_for_notebooks():
     assert "7x5" in text and "4 spp" in text and "test" in text
 
 
+D65_WHITE = np.array([0.95047, 1.0, 1.08883])   # XYZ of grey: linear sRGB R = G = B = Y
+
+
 def test_auto_exposure_puts_the_99th_percentile_just_below_white():
     rng = np.random.default_rng(11)
     y = np.zeros((100, 100))
-    y[:20] = rng.lognormal(2.0, 1.0, (20, 100))         # a bright band on a black screen
-    res = _result(np.stack([y, y, y], -1), exposure_stops="auto")
+    y[:20] = rng.lognormal(2.0, 1.0, (20, 100))         # a bright grey band on a black screen
+    res = _result(y[..., None] * D65_WHITE, exposure_stops="auto")
     lit = y[y > 0] * 2.0 ** res.exposure
     assert np.percentile(lit, 99) == pytest.approx(0.9, rel=0.01)
     assert 0.0 < res.clipped_fraction() <= 0.011 * 0.2   # about 1 % of the band at most
