@@ -19,8 +19,9 @@ from spectral.device.runtime import wp
 from spectral.scene import load_scene
 
 
-def _time(kernel, packed, n: int, spp: int, per_launch: int, runs: int) -> float:
-    """Median seconds of rendering spp samples per pixel in launches of per_launch."""
+def _time(kernel, packed, n: int, spp: int, per_launch: int, runs: int, stage=None) -> float:
+    """Median seconds of rendering spp samples per pixel in launches of per_launch (a stage
+    kernel up to ``stage``)."""
     cam, sc = packed.camera, packed.scene
     w, h = packed.width, packed.height
     out = wp.zeros(n, dtype=wp.vec3, device="cpu")
@@ -29,8 +30,9 @@ def _time(kernel, packed, n: int, spp: int, per_launch: int, runs: int) -> float
     for _ in range(runs):
         t0 = time.perf_counter()
         for s0 in range(0, spp, per_launch):
-            wp.launch(kernel, dim=n, device="cpu",
-                      inputs=[sc, cam, 0, 0, w, s0, min(spp, s0 + per_launch), out, rays])
+            args = [sc, cam, 0, 0, w, s0, min(spp, s0 + per_launch)]
+            args += [] if stage is None else [stage]
+            wp.launch(kernel, dim=n, device="cpu", inputs=[*args, out, rays])
         wp.synchronize_device("cpu")
         times.append(time.perf_counter() - t0)
     assert h * w == n
@@ -47,22 +49,22 @@ def _parse(argv):
 
 
 def main(argv: list[str]) -> int:
-    from kernels.stages import stage_camera, stage_primary
+    from kernels.stages import STAGE_CAMERA, STAGE_PRIMARY, render_stage
     from kernels.whitted import render_whitted
 
     a = _parse(argv)
     packed = pack_scene(load_scene(a.scene), width=a.size, height=a.size)
     n = a.size * a.size
-    kernels = (("camera samples (position, filter, λ, film)", stage_camera),
-               ("+ primary ray (closest hit)", stage_primary),
-               ("+ shadow rays and the branch tree (full)", render_whitted))
-    for _, k in kernels:
-        _time(k, packed, n, 1, 1, 1)        # compile and load outside the timing
+    kernels = (("camera samples (position, filter, λ, film)", render_stage, STAGE_CAMERA),
+               ("+ primary ray (closest hit)", render_stage, STAGE_PRIMARY),
+               ("+ shadow rays and the branch tree (full)", render_whitted, None))
+    for _, k, stage in kernels:
+        _time(k, packed, n, 1, 1, 1, stage)  # compile and load outside the timing
     print(f"{a.scene} {a.size}x{a.size}, {a.spp} spp, one thread, one launch per pass; "
           f"ns per camera sample (median of {a.runs})")
     prev = 0.0
-    for label, k in kernels:
-        ns = _time(k, packed, n, a.spp, a.spp, a.runs) / (n * a.spp) * 1e9
+    for label, k, stage in kernels:
+        ns = _time(k, packed, n, a.spp, a.spp, a.runs, stage) / (n * a.spp) * 1e9
         print(f"  {label:45s} {ns:8.1f} ns  (stage {ns - prev:+8.1f} ns)")
         prev = ns
     one = _time(render_whitted, packed, n, a.spp, 1, a.runs)
