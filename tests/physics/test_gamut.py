@@ -97,10 +97,25 @@ def test_any_colour_maps_into_gamut_keeping_y_and_hue(rgb):
 def test_auto_exposure_and_clipped_fraction():
     y = np.zeros((10, 10))
     y.flat[:50] = np.linspace(0.1, 10.0, 50)
-    xyz = np.stack([y, y, y], -1)
+    xyz = y[..., None] * np.array([0.95047, 1.0, 1.08883])   # grey: R = G = B = Y
     e = disp.auto_exposure(xyz)
     lit = y[y > 0] * 2.0 ** e
     assert np.percentile(lit, disp.AUTO_PERCENTILE) == pytest.approx(disp.AUTO_KEY, rel=0.01)
     assert disp.clipped_fraction(xyz, e) <= 0.01 * 0.5 + 1e-12
     assert disp.auto_exposure(np.zeros((3, 3, 3))) == 0.0
     assert disp.clipped_fraction(xyz, 0.0) == pytest.approx(np.mean(y > 1.001))
+
+
+def test_auto_exposure_keeps_a_saturated_green_below_the_displays_edge():
+    """A spectral green (the locus at 530 nm) reaches the edge of sRGB at a lower Y than
+    grey: auto exposure keys on the brightest linear channel, so the green is exposed
+    darker than a grey of the same luminance would be."""
+    import colour
+
+    xy = colour.XYZ_to_xy(colour.wavelength_to_XYZ(530.0))
+    green = colour.xyY_to_XYZ([xy[0], xy[1], 1.0])
+    grey = np.array([0.95047, 1.0, 1.08883])
+    img_green = np.tile(green, (4, 4, 1))
+    img_grey = np.tile(grey, (4, 4, 1))
+    assert disp.auto_exposure(img_grey) == pytest.approx(np.log2(disp.AUTO_KEY), abs=0.01)
+    assert disp.auto_exposure(img_green) < disp.auto_exposure(img_grey) - 0.3
