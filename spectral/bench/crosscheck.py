@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from spectral.bench import record
 from spectral.bench.mitsuba_scene import to_mitsuba
 from spectral.render import render
 from spectral.scene import load_scene, read_scene_data
@@ -140,12 +141,20 @@ def speed(spp: int, runs: int, venv: str = VENV) -> dict | None:
     data["materials"]["floor"]["colour"] = 0.45
     mi = run_mitsuba(data, spp, (0,), runs=runs, venv=venv)
     render(data, size=(16, 16), spp=1)                  # compile and load outside the timing
+    before = record.load()
     times = []
     for _ in range(runs):
         t0 = time.perf_counter()
         res = render(data)
         times.append(time.perf_counter() - t0)
     ours = statistics.median(times)
+    samples = 512 * 512 * spp
+    record.measured("mitsuba", "ours S1 path", None, ours, before,
+                    samples_per_s=samples / ours, mrays_per_s=res.rays / ours / 1e6)
+    if mi and mi[1]:
+        record.measured("mitsuba", "Mitsuba 3 llvm_ad_spectral S1 path", None,
+                        statistics.median(mi[1]), before,
+                        samples_per_s=samples / statistics.median(mi[1]))
     return {"ours_s": ours, "rays_per_s": res.rays / ours,
             "mitsuba_s": statistics.median(mi[1]) if mi and mi[1] else None,
             "mitsuba": mi[2] if mi else None}
@@ -162,6 +171,7 @@ def photon_speed(photons: int, runs: int, venv: str = VENV, size: int = 128) -> 
     spp = max(1, photons // (size * size))
     mi = run_mitsuba(data, spp, (0,), runs=runs, venv=venv)
     render(data, photons=10_000)                       # compile and load outside the timing
+    before = record.load()
     times = []
     for _ in range(runs):
         t0 = time.perf_counter()
@@ -169,10 +179,14 @@ def photon_speed(photons: int, runs: int, venv: str = VENV, size: int = 128) -> 
         times.append(time.perf_counter() - t0)
     ours = statistics.median(times)
     out = {"ours_photons_per_s": photons / ours, "ours_s": ours}
+    record.measured("mitsuba", "ours light tracing, glass-ball caustic", None, ours, before,
+                    photons_per_s=photons / ours)
     if mi is not None and mi[1]:
         out.update(mitsuba_paths_per_s=spp * size * size / statistics.median(mi[1]),
                    mitsuba_s=statistics.median(mi[1]),
                    y_ratio=float(res.xyz[..., 1].mean() / mi[0][0][..., 1].mean()))
+        record.measured("mitsuba", "Mitsuba 3 ptracer, glass-ball caustic", None,
+                        out["mitsuba_s"], before, paths_per_s=out["mitsuba_paths_per_s"])
     return out
 
 

@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+from spectral.bench import record
 from spectral.bench.peers import quoted
 from spectral.device import default_threads
 from spectral.render import render
@@ -45,7 +46,10 @@ def main(argv: list[str]) -> int:
     _render(scene, 10_000, 1)  # compile/load outside the timing
     rates = {}
     for threads in sorted({1, n_all}):
+        before = record.load()
         t, res = _render(scene, a.photons, threads)
+        record.measured("light", "ours newton-prism (P1)", threads, t, before,
+                        photons_per_s=a.photons / t, mrays_per_s=res.rays / t / 1e6)
         rates[threads] = a.photons / t
         print(f"photons  threads={threads}  {a.photons:,} in {t:6.2f} s  "
               f"{a.photons / t / 1e6:5.2f} M photons/s  {res.rays / t / 1e6:5.2f} M rays/s")

@@ -22,6 +22,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from spectral.bench import record
 from spectral.geometry import meshes as M
 from spectral.raster import Rasterizer, RasterLight, RasterMaterial, geometry_from_meshes, raster
 from spectral.render.output import write_text
@@ -81,11 +82,14 @@ def bench_mesh(name: str, subdivisions: int, threads_list, frames: int, size: in
                 for i in range(warmup):
                     frame(i)
                 ts = []
+                before = record.load()
                 for i in range(frames):
                     t = time.perf_counter()
                     res = frame(warmup + i)
                     ts.append(time.perf_counter() - t)
                 med = float(np.median(ts))
+                record.measured("raster", f"ours {name} {mode}", threads, med, before,
+                                fps=1.0 / med, mtris_per_s=mesh.n_faces / med / 1e6)
                 rows.append(dict(mesh=name, tris=mesh.n_faces, mode=mode, threads=threads,
                                  median_s=med, min_s=float(min(ts)), fps=1.0 / med,
                                  mtris_s=mesh.n_faces / med / 1e6,

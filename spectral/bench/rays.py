@@ -16,6 +16,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from spectral.bench import record
 from spectral.bench.peers import quoted
 from spectral.device import default_threads
 
@@ -60,6 +61,7 @@ def main(argv: list[str]) -> int:
     launch(whole)  # compile/load outside the timing
     print(f"machine: {os.cpu_count()} cores; {len(mesh.faces):,} triangles, {a.rays:,} rays, "
           f"median of {a.runs}")
+    before = record.load()
     t1 = []
     for _ in range(a.runs):
         t = time.perf_counter()
@@ -73,10 +75,15 @@ def main(argv: list[str]) -> int:
             list(pool.map(launch, bufs))
             tn.append(time.perf_counter() - t)
     r1, rn = a.rays / np.median(t1) / 1e6, a.rays / np.median(tn) / 1e6
+    record.measured("rays", "ours wp.mesh_query_ray, 1 launch", 1, float(np.median(t1)),
+                    before, mrays_per_s=r1)
+    record.measured("rays", "ours wp.mesh_query_ray", n_all, float(np.median(tn)), before,
+                    mrays_per_s=rn)
     print(f"ours, 1 launch:                {r1:5.2f} M rays/s  ({100 * hits:.0f} % hit)")
     print(f"ours, {n_all} threads x 1/{n_all} of the rays: {rn:5.2f} M rays/s  "
           f"(scaling {rn / r1:.2f}x)")
     print("peers (BENCHMARKS.md, this kind of machine):")
     for name, v in quoted("rays").items():
         print(f"  {name:38s} {v:5.2f} M rays/s   ours/peer {rn / v:4.2f}")
+        record.quoted_figure("rays", name, mrays_per_s=v)
     return 0

@@ -14,6 +14,7 @@ import argparse
 import statistics
 import time
 
+from spectral.bench import record
 from spectral.device.pack import pack_scene
 from spectral.device.runtime import wp
 from spectral.scene import load_scene
@@ -64,7 +65,10 @@ def main(argv: list[str]) -> int:
           f"ns per camera sample (median of {a.runs})")
     prev = 0.0
     for label, k, stage in kernels:
-        ns = _time(k, packed, n, a.spp, a.spp, a.runs, stage) / (n * a.spp) * 1e9
+        before = record.load()
+        sec = _time(k, packed, n, a.spp, a.spp, a.runs, stage)
+        ns = sec / (n * a.spp) * 1e9
+        record.measured("stages", f"ours {label}", 1, sec, before, ns_per_sample=ns)
         print(f"  {label:45s} {ns:8.1f} ns  (stage {ns - prev:+8.1f} ns)")
         prev = ns
     one = _time(render_whitted, packed, n, a.spp, 1, a.runs)

@@ -20,6 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from spectral.bench import record
 from spectral.bench.peers import quoted, run_peer
 from spectral.device import default_threads
 from spectral.render import render
@@ -77,8 +78,10 @@ def _peers(a, ours: float, samples: int) -> None:
           "ratio > 1: we are faster):")
     for name, sec in quoted("s1").items():
         print(f"  {name:30s} {sec:6.2f} s   ratio {sec / ours * (samples / 4194304):5.2f}")
+        record.quoted_figure("trace", name, seconds=sec, size=512, spp=16)
     if not a.peers:
         return
+    before = record.load()
     rec = run_peer("mi_s1.py", ["llvm_ad_spectral"], "~/.venvs/peer-mi",
                    {"ANCHOR_RES": str(a.size), "ANCHOR_SPP": str(a.spp)}, a.peers_dir)
     if rec is None:
@@ -87,6 +90,8 @@ def _peers(a, ours: float, samples: int) -> None:
     else:
         print(f"  Mitsuba 3 llvm_ad_spectral, this run: {rec['median_s']:.3f} s  "
               f"ratio {rec['median_s'] / ours:.2f}")
+        record.measured("trace", "Mitsuba 3 llvm_ad_spectral S1", rec.get("threads"),
+                        rec["median_s"], before, samples_per_s=samples / rec["median_s"])
 
 
 def _memory() -> None:
@@ -112,7 +117,10 @@ def main(argv: list[str]) -> int:
     for label, scene in (("S1 whitted", load_scene("whitted")),
                          ("mesh icosphere6 (81,920 tris)", load_scene(mesh_scene(6)))):
         for threads in sorted({1, n_all}):
+            before = record.load()
             t, res = _time_render(scene, a.runs, size=size, spp=a.spp, threads=threads)
+            record.measured("trace", f"ours {label}", threads, t, before,
+                            samples_per_s=samples / t, mrays_per_s=res.rays / t / 1e6)
             rows[(label, threads)] = t
             print(f"{label:32s} threads={threads}  {t:7.3f} s  "
                   f"{samples / t / 1e6:6.2f} M samples/s  {res.rays / t / 1e6:6.2f} M rays/s  "

@@ -26,6 +26,9 @@ BENCHMARKS = {
 def _add(p: argparse.ArgumentParser) -> None:
     names = ", ".join(f"{k} ({v[1]})" for k, v in BENCHMARKS.items())
     p.add_argument("name", nargs="?", default="trace", help=f"which benchmark: {names}")
+    p.add_argument("--json", action="store_true",
+                   help="one JSON object per measurement on stdout (bench, who, threads, "
+                        "seconds, rate, load average before and after); the table on stderr")
     p.add_argument("rest", nargs=argparse.REMAINDER, help="options of that benchmark")
 
 
@@ -39,4 +42,8 @@ def _run(args) -> int:
         if exc.name == BENCHMARKS[args.name][0]:
             raise UserError(f"benchmark {args.name!r} is not available in this build") from None
         raise
-    return int(mod.main(args.rest) or 0)
+    from spectral.bench.record import json_mode
+
+    rest = [r for r in args.rest if r != "--json"]   # NAME --json works as --json NAME
+    with json_mode(args.json or len(rest) < len(args.rest)):
+        return int(mod.main(rest) or 0)
