@@ -48,7 +48,14 @@ def run_peer(script: str, args: list[str], venv: str, env: dict | None = None,
         return None
     out = subprocess.run([str(py), str(where / script), *args], capture_output=True, text=True,
                          timeout=600, env={**os.environ, **(env or {})})
-    for line in out.stdout.splitlines()[::-1]:
-        if line.startswith("{"):
-            return json.loads(line)
+    lines = out.stdout.splitlines()
+    for i in range(len(lines) - 1, -1, -1):      # the last JSON object, on one line or many
+        if lines[i].startswith("{"):
+            try:
+                return json.loads("\n".join(lines[i:]))
+            except json.JSONDecodeError:
+                try:
+                    return json.loads(lines[i])
+                except json.JSONDecodeError:
+                    continue
     return None

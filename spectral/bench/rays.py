@@ -17,7 +17,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from spectral.bench import record
-from spectral.bench.peers import quoted
+from spectral.bench.peers import quoted, run_peer
 from spectral.device import default_threads
 
 
@@ -37,6 +37,10 @@ def main(argv: list[str]) -> int:
     p.add_argument("--rays", type=int, default=1_000_000)
     p.add_argument("--subdivisions", type=int, default=6)
     p.add_argument("--runs", type=int, default=5)
+    p.add_argument("--peers", action="store_true",
+                   help="also run Embree 4 through embreex (~/.venvs/peer-ray) in this run")
+    p.add_argument("--peers-dir", default=None, help="folder of the peer scripts (default "
+                   "$SPECTRAL_PEERS, or the checkout's ../shared/peers)")
     a = p.parse_args(argv)
     import trimesh
 
@@ -82,8 +86,27 @@ def main(argv: list[str]) -> int:
     print(f"ours, 1 launch:                {r1:5.2f} M rays/s  ({100 * hits:.0f} % hit)")
     print(f"ours, {n_all} threads x 1/{n_all} of the rays: {rn:5.2f} M rays/s  "
           f"(scaling {rn / r1:.2f}x)")
+    if a.peers:
+        _embree(a, rn)
     print("peers (BENCHMARKS.md, this kind of machine):")
     for name, v in quoted("rays").items():
         print(f"  {name:38s} {v:5.2f} M rays/s   ours/peer {rn / v:4.2f}")
         record.quoted_figure("rays", name, mrays_per_s=v)
     return 0
+
+
+def _embree(a, ours: float) -> None:
+    """Embree 4 (embreex) on the same mesh and the same kind of rays, in this run."""
+    before = record.load()
+    rec = run_peer("bench_rays.py", [str(a.rays), str(a.subdivisions)], "~/.venvs/peer-ray",
+                   folder=a.peers_dir)
+    if rec is None:
+        print("Embree 4 (side by side): not available (python3 -m venv ~/.venvs/peer-ray && "
+              "~/.venvs/peer-ray/bin/pip install embreex trimesh warp-lang numpy)")
+        return
+    for key, threads in (("embreex_1thread", 1), ("embreex_2threads", 2)):
+        m = rec[key]
+        print(f"Embree 4 (embreex), {threads} thread(s), this run: {m['Mrays_per_s']:5.2f} M "
+              f"rays/s   ours/peer {ours / m['Mrays_per_s']:4.2f}")
+        record.measured("rays", "Embree 4 (embreex)", threads, m["median_s"], before,
+                        mrays_per_s=m["Mrays_per_s"])
