@@ -88,11 +88,15 @@ def main(argv: list[str]) -> int:
           f"(scaling {rn / r1:.2f}x)")
     if a.peers:
         _embree(a, rn)
+    _quoted(rn)
+    return 0
+
+
+def _quoted(ours: float) -> None:
     print("peers (BENCHMARKS.md, this kind of machine):")
     for name, v in quoted("rays").items():
-        print(f"  {name:38s} {v:5.2f} M rays/s   ours/peer {rn / v:4.2f}")
+        print(f"  {name:38s} {v:5.2f} M rays/s   ours/peer {ours / v:4.2f}")
         record.quoted_figure("rays", name, mrays_per_s=v)
-    return 0
 
 
 def _embree(a, ours: float) -> None:
