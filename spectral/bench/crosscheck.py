@@ -133,6 +133,18 @@ def compare(name: str, data: dict, size: int, spp: int, venv: str = VENV) -> dic
             "noise_ours": noise_o, "noise_mitsuba": noise_m, "mitsuba": mi[2]}
 
 
+def _median_render(data: dict, runs: int, **warm_up) -> tuple[float, object]:
+    """Median seconds of ``runs`` renders of ``data`` (kernels compiled and loaded first by
+    a small render with ``warm_up``), and the last result."""
+    render(data, **warm_up)
+    times = []
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        res = render(data)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), res
+
+
 def speed(spp: int, runs: int, venv: str = VENV) -> dict | None:
     """S1 at 512×512, ``path`` physically based: our median seconds and Mitsuba's."""
     data = json.loads(json.dumps(read_scene_data("whitted")[0]))
@@ -140,14 +152,8 @@ def speed(spp: int, runs: int, venv: str = VENV) -> dict | None:
     data["materials"]["floor"].pop("texture")           # flat spectra convert; albedo 1·C
     data["materials"]["floor"]["colour"] = 0.45
     mi = run_mitsuba(data, spp, (0,), runs=runs, venv=venv)
-    render(data, size=(16, 16), spp=1)                  # compile and load outside the timing
     before = record.load()
-    times = []
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        res = render(data)
-        times.append(time.perf_counter() - t0)
-    ours = statistics.median(times)
+    ours, res = _median_render(data, runs, size=(16, 16), spp=1)
     samples = 512 * 512 * spp
     record.measured("mitsuba", "ours S1 path", None, ours, before,
                     samples_per_s=samples / ours, mrays_per_s=res.rays / ours / 1e6)
@@ -170,14 +176,8 @@ def photon_speed(photons: int, runs: int, venv: str = VENV, size: int = 128) -> 
     data["render"].update(integrator="light", width=size, height=size, photons=photons)
     spp = max(1, photons // (size * size))
     mi = run_mitsuba(data, spp, (0,), runs=runs, venv=venv)
-    render(data, photons=10_000)                       # compile and load outside the timing
     before = record.load()
-    times = []
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        res = render(data)
-        times.append(time.perf_counter() - t0)
-    ours = statistics.median(times)
+    ours, res = _median_render(data, runs, photons=10_000)
     out = {"ours_photons_per_s": photons / ours, "ours_s": ours}
     record.measured("mitsuba", "ours light tracing, glass-ball caustic", None, ours, before,
                     photons_per_s=photons / ours)
