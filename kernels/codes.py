@@ -67,6 +67,11 @@ ATTENUATIONS = {"none": ATTEN_NONE, "inverse_square": ATTEN_INVERSE_SQUARE, "eq5
 FACE_SMOOTH = 1      # interpolate the vertex normals of eq. (6)
 FACE_CLOSED = 2      # the mesh is watertight: its inside is a medium
 
+# Triangle meshes' ray queries (SceneK.mesh_bvh): this project's 4-wide BVH, or Warp's
+MESH_BVH_WIDE = 0
+MESH_BVH_WARP = 1
+MESH_BVHS = {"wide": MESH_BVH_WIDE, "warp": MESH_BVH_WARP}
+
 # Raster shading methods
 SHADE_FLAT = 0
 SHADE_GOURAUD = 1

@@ -11,6 +11,7 @@ from kernels.scene_query import intersect_scene
 from kernels.shading import reflection_model
 from kernels.spectra import make_wavelengths, sample_wavelengths, visible_pdf
 from kernels.structs import MaterialK, SceneK
+from kernels.wide_bvh import WideBVHK, wide_any, wide_closest
 
 
 @wp.kernel
@@ -84,6 +85,43 @@ def probe_mesh_rays(mesh: wp.uint64, o: wp.array(dtype=wp.vec3), d: wp.array(dty
     t[i] = -1.0
     if q.result:
         t[i] = q.t
+
+
+@wp.kernel
+def probe_wide_closest(bvh: WideBVHK, o: wp.array(dtype=wp.vec3), d: wp.array(dtype=wp.vec3),
+                       t: wp.array(dtype=float)):
+    """Closest hit of each ray on a 4-wide BVH (t = −1 on a miss): raw ray casting."""
+    i = wp.tid()
+    h = wide_closest(bvh, o[i], d[i], 1.0e6)
+    t[i] = wp.where(h.face >= 0, h.t, -1.0)
+
+
+@wp.kernel
+def probe_wide_rays(bvh: WideBVHK, o: wp.array(dtype=wp.vec3), d: wp.array(dtype=wp.vec3),
+                    tmax: float, t: wp.array(dtype=float), face: wp.array(dtype=int),
+                    uv: wp.array(dtype=wp.vec2), normal: wp.array(dtype=wp.vec3),
+                    blocked: wp.array(dtype=int)):
+    """Closest hit (t = −1 on a miss; face, barycentrics of vertices 0 and 1, normal) and
+    any hit of each ray on a 4-wide BVH."""
+    i = wp.tid()
+    h = wide_closest(bvh, o[i], d[i], tmax)
+    face[i] = h.face
+    t[i] = wp.where(h.face >= 0, h.t, -1.0)
+    uv[i] = wp.vec2(h.u, h.v)
+    normal[i] = h.normal
+    blocked[i] = int(wide_any(bvh, o[i], d[i], tmax))
+
+
+@wp.kernel
+def probe_mesh_query(mesh: wp.uint64, o: wp.array(dtype=wp.vec3), d: wp.array(dtype=wp.vec3),
+                     tmax: float, t: wp.array(dtype=float), face: wp.array(dtype=int),
+                     blocked: wp.array(dtype=int)):
+    """wp.mesh_query_ray and its any-hit twin, for the same comparison."""
+    i = wp.tid()
+    q = wp.mesh_query_ray(mesh, o[i], d[i], tmax)
+    face[i] = wp.where(q.result, q.face, -1)
+    t[i] = wp.where(q.result, q.t, -1.0)
+    blocked[i] = int(wp.mesh_query_ray_anyhit(mesh, o[i], d[i], tmax))
 
 
 @wp.kernel

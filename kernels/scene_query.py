@@ -10,9 +10,12 @@ from kernels.geometry import (MISS, SurfHit, abs3, gamma, hit_box, hit_lens, hit
 from kernels.optics import fresnel_conductor, ior_at
 from kernels.spectra import spectrum4, spectrum_at
 from kernels.codes import (BG_CONSTANT, BG_IMAGE, FACE_CLOSED, FACE_SMOOTH, MAX_MEDIA,
+                           MESH_BVH_WIDE,
                            SHAPE_BOX, SHAPE_HALFSPACE, SHAPE_LENS, SHAPE_PLANE, SHAPE_PRISM,
                            SHAPE_SPHERE, TEX_CHECKER, TEX_IMAGE)
 from kernels.structs import MaterialK, SceneK, ShapeK
+from kernels.mesh_query import mesh_query
+from kernels.wide_bvh import wide_any
 
 MAX_SHADOW_CROSSINGS = wp.constant(16)
 
@@ -119,9 +122,9 @@ def shape_t(s: ShapeK, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float) -> floa
 def mesh_hit(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float, best: Hit) -> Hit:
     # The BVH is float32 whatever the working precision (a float64 build of these funcs,
     # spectral.bench_optics): query it in float32 explicitly and convert the answer back.
-    q = wp.mesh_query_ray(sc.mesh, wp.vec3f(o), wp.vec3f(d), wp.float32(tmax))
+    q = mesh_query(sc, wp.vec3f(o), wp.vec3f(d), wp.float32(tmax))
     t = float(q.t)
-    if not q.result or t <= 0.0:
+    if q.face < 0 or t <= 0.0:
         return best
     h = best
     f = q.face
@@ -195,6 +198,8 @@ def occluded(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float) -> bool:
         if s.light < 0 and shape_t(s, o, d, 0.0, tmax) > 0.0:
             return True
     if sc.has_mesh != 0:
+        if sc.mesh_bvh == MESH_BVH_WIDE:
+            return wide_any(sc.bvh, wp.vec3f(o), wp.vec3f(d), wp.float32(tmax))
         return wp.mesh_query_ray_anyhit(sc.mesh, wp.vec3f(o), wp.vec3f(d), wp.float32(tmax))
     return False
 

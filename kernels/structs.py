@@ -8,6 +8,8 @@ The integer fields (kinds, modes) hold the codes of :mod:`kernels.codes`.
 
 import warp as wp
 
+from kernels.wide_bvh import WideBVHK
+
 
 @wp.struct
 class MaterialK:
@@ -105,6 +107,8 @@ class SceneK:
     cmf_norm: float
     mesh: wp.uint64
     has_mesh: int
+    mesh_bvh: int                      # MESH_BVH_*: which structure answers the ray queries
+    bvh: WideBVHK                      # the 4-wide BVH of the same triangles
     mesh_vn: wp.array(dtype=wp.vec3)
     mesh_uv: wp.array(dtype=wp.vec2)
     mesh_idx: wp.array(dtype=int)

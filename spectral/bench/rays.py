@@ -2,9 +2,12 @@
 
 The raw-casting benchmark of BENCHMARKS.md: the 81,920-triangle icosphere
 (``trimesh.creation.icosphere(subdivisions=6)``), 1,000,000 random rays whose origins lie on
-a radius-3 sphere, aimed at random points in a radius-1.2 ball (about 84 % hit), cast with
-``wp.mesh_query_ray`` — the query the tracer's mesh scenes use — in one launch and in one
-launch per thread over equal shares of the rays. Prints rays per second beside the peers.
+a radius-3 sphere, aimed at random points in a radius-1.2 ball (about 84 % hit); and as many
+coherent rays, a pinhole camera's at distance 3 (one ray per pixel of a square image, the
+sphere filling ~60 % of it). Both mesh structures the tracer has answer them, interleaved
+run by run: the 4-wide BVH (:mod:`kernels.wide_bvh`, the renderer's default) and Warp's
+``wp.mesh_query_ray``, in one launch and in one launch per thread over equal shares of the
+rays. Prints rays per second beside the peers (Embree 4 in the same run with ``--peers``).
 """
 
 from __future__ import annotations
@@ -32,7 +35,18 @@ def _rays(n: int, seed: int = 0):
     return o.astype(np.float32), d.astype(np.float32)
 
 
-def main(argv: list[str]) -> int:
+def _camera_rays(n: int):
+    """A pinhole camera's rays at (0, 0, 3) looking at the origin, 45° field, pixel order."""
+    side = max(1, int(round(np.sqrt(n))))
+    c = (np.arange(side) + 0.5) / side * 2.0 - 1.0
+    x, y = np.meshgrid(c * np.tan(np.radians(22.5)), -c * np.tan(np.radians(22.5)))
+    d = np.stack([x.ravel(), y.ravel(), -np.ones(side * side)], 1)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    o = np.tile([0.0, 0.0, 3.0], (side * side, 1))
+    return o.astype(np.float32), d.astype(np.float32)
+
+
+def _parse(argv):
     p = argparse.ArgumentParser(prog="spectral bench rays", description=__doc__)
     p.add_argument("--rays", type=int, default=1_000_000)
     p.add_argument("--subdivisions", type=int, default=6)
@@ -41,54 +55,84 @@ def main(argv: list[str]) -> int:
                    help="also run Embree 4 through embreex (~/.venvs/peer-ray) in this run")
     p.add_argument("--peers-dir", default=None, help="folder of the peer scripts (default "
                    "$SPECTRAL_PEERS, or the checkout's ../shared/peers)")
-    a = p.parse_args(argv)
-    import trimesh
+    return p.parse_args(argv)
 
+
+def _launchers(mesh, o, d, n_all):
+    """(structure name → (one launch, per-thread launches, the hit distances))."""
+    from spectral.device.meshes import wide_bvh_struct
     from spectral.device.runtime import wp
-    from kernels.probes import probe_mesh_rays
+    from kernels.probes import probe_mesh_rays, probe_wide_closest
 
-    mesh = trimesh.creation.icosphere(subdivisions=a.subdivisions, radius=1.0)
-    pts = wp.array(np.asarray(mesh.vertices, np.float32), dtype=wp.vec3)
-    idx = wp.array(np.asarray(mesh.faces, np.int32).reshape(-1), dtype=int)
+    V = np.asarray(mesh.vertices, np.float32)
+    F = np.asarray(mesh.faces, np.int32).reshape(-1)
+    pts, idx = wp.array(V, dtype=wp.vec3), wp.array(F, dtype=int)
     wm = wp.Mesh(points=pts, indices=idx)
-    o, d = _rays(a.rays)
-    n_all = default_threads()
-    parts = np.array_split(np.arange(a.rays), n_all)
-    bufs = [(wp.array(o[s], dtype=wp.vec3), wp.array(d[s], dtype=wp.vec3),
-             wp.zeros(len(s), dtype=float)) for s in parts]
-    whole = (wp.array(o, dtype=wp.vec3), wp.array(d, dtype=wp.vec3),
-             wp.zeros(a.rays, dtype=float))
+    t0 = time.perf_counter()
+    bvh = wide_bvh_struct(V, F, "cpu")
+    build = time.perf_counter() - t0
+    parts = np.array_split(np.arange(len(o)), n_all)
+    out = {}
+    for name, kernel, handle in (("4-wide BVH", probe_wide_closest, bvh),
+                                 ("wp.mesh_query_ray", probe_mesh_rays, wm.id)):
+        bufs = [(wp.array(o[s], dtype=wp.vec3), wp.array(d[s], dtype=wp.vec3),
+                 wp.zeros(len(s), dtype=float)) for s in parts]
+        whole = (wp.array(o, dtype=wp.vec3), wp.array(d, dtype=wp.vec3),
+                 wp.zeros(len(o), dtype=float))
 
-    def launch(b):
-        wp.launch(probe_mesh_rays, dim=b[0].shape[0], inputs=[wm.id, b[0], b[1], b[2]])
+        def launch(b, kernel=kernel, handle=handle):
+            wp.launch(kernel, dim=b[0].shape[0], inputs=[handle, b[0], b[1], b[2]])
 
-    launch(whole)  # compile/load outside the timing
-    print(f"machine: {os.cpu_count()} cores; {len(mesh.faces):,} triangles, {a.rays:,} rays, "
-          f"median of {a.runs}")
+        launch(whole)  # compile/load outside the timing
+        out[name] = (lambda w=whole, f=launch: f(w), bufs, launch, whole[2])
+    return out, build, (pts, idx, wm, bvh)
+
+
+def _measure(a, label, o, d, mesh, n_all):
+    """Interleaved runs of both structures on one ray set; their rays per second."""
+    runs, build, _keep = _launchers(mesh, o, d, n_all)
+    times = {(k, n): [] for k in runs for n in (1, n_all)}
     before = record.load()
-    t1 = []
-    for _ in range(a.runs):
-        t = time.perf_counter()
-        launch(whole)
-        t1.append(time.perf_counter() - t)
-    hits = float((whole[2].numpy() > 0).mean())
-    tn = []
     with ThreadPoolExecutor(n_all) as pool:
         for _ in range(a.runs):
-            t = time.perf_counter()
-            list(pool.map(launch, bufs))
-            tn.append(time.perf_counter() - t)
-    r1, rn = a.rays / np.median(t1) / 1e6, a.rays / np.median(tn) / 1e6
-    record.measured("rays", "ours wp.mesh_query_ray, 1 launch", 1, float(np.median(t1)),
-                    before, mrays_per_s=r1)
-    record.measured("rays", "ours wp.mesh_query_ray", n_all, float(np.median(tn)), before,
-                    mrays_per_s=rn)
-    print(f"ours, 1 launch:                {r1:5.2f} M rays/s  ({100 * hits:.0f} % hit)")
-    print(f"ours, {n_all} threads x 1/{n_all} of the rays: {rn:5.2f} M rays/s  "
-          f"(scaling {rn / r1:.2f}x)")
+            for k, (one, bufs, launch, _t) in runs.items():
+                t = time.perf_counter()
+                one()
+                times[(k, 1)].append(time.perf_counter() - t)
+                t = time.perf_counter()
+                list(pool.map(launch, bufs))
+                times[(k, n_all)].append(time.perf_counter() - t)
+    hits = {k: v[3].numpy() for k, v in runs.items()}
+    agree = float(np.mean((hits["4-wide BVH"] > 0) == (hits["wp.mesh_query_ray"] > 0)))
+    rates = {}
+    print(f"{label} rays ({100 * float((hits['4-wide BVH'] > 0).mean()):.0f} % hit; the two "
+          f"structures agree on {100 * agree:.4f} % of the rays; 4-wide build {build:.2f} s):")
+    for (k, n), ts in times.items():
+        r = len(o) / float(np.median(ts)) / 1e6
+        rates[(k, n)] = r
+        record.measured("rays", f"ours {k}, {label} rays", n, float(np.median(ts)), before,
+                        mrays_per_s=r)
+        print(f"  ours {k:18s} {n} thread{'s' if n > 1 else ' '}  {r:5.2f} M rays/s")
+    for n in sorted({1, n_all}):
+        w, m = rates[("4-wide BVH", n)], rates[("wp.mesh_query_ray", n)]
+        print(f"  4-wide / wp.mesh_query_ray, {n} thread{'s' if n > 1 else ''}: {w / m:4.2f}x")
+    return rates
+
+
+def main(argv: list[str]) -> int:
+    a = _parse(argv)
+    import trimesh
+
+    mesh = trimesh.creation.icosphere(subdivisions=a.subdivisions, radius=1.0)
+    n_all = default_threads()
+    print(f"machine: {os.cpu_count()} cores; {len(mesh.faces):,} triangles, {a.rays:,} rays "
+          f"per set, median of {a.runs} interleaved runs")
+    rates = _measure(a, "random", *_rays(a.rays), mesh, n_all)
+    _measure(a, "camera", *_camera_rays(a.rays), mesh, n_all)
+    best = max(rates[(k, n_all)] for k in ("4-wide BVH", "wp.mesh_query_ray"))
     if a.peers:
-        _embree(a, rn)
-    _quoted(rn)
+        _embree(a, best)
+    _quoted(best)
     return 0
 
 

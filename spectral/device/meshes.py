@@ -6,7 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 from kernels import codes as C
+from kernels.wide_bvh import MAX_DEPTH, WideBVHK
 from spectral.device.runtime import wp
+from spectral.geometry import wide_bvh
 from spectral.geometry.meshes import load_mesh, vertex_normals
 from spectral.scene import MeshObject
 
@@ -20,6 +22,24 @@ def closed_mesh(faces: np.ndarray) -> bool:
     e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
     _, counts = np.unique(e, axis=0, return_counts=True)
     return bool(len(counts)) and bool(np.all(counts == 2))
+
+
+def wide_bvh_struct(V: np.ndarray | None, F: np.ndarray | None, device: str) -> WideBVHK:
+    """The 4-wide BVH of the triangles (built once per mesh, :func:`wide_bvh.cached`) on the
+    device; a one-node stand-in when there are none."""
+    b = WideBVHK()
+    if V is None:
+        b.boxes = wp.array(np.tile([[np.inf] * 4, [-np.inf] * 4], (3, 1)).astype(np.float32),
+                           dtype=wp.vec4f, device=device)
+        b.children = b.faces = wp.zeros(1, dtype=wp.vec4i, device=device)
+        b.tris = wp.zeros(9, dtype=wp.vec4f, device=device)
+        return b
+    a = wide_bvh.cached(V, F.reshape(-1, 3), MAX_DEPTH)
+    b.boxes = wp.array(a.boxes, dtype=wp.vec4f, device=device)
+    b.children = wp.array(a.children, dtype=wp.vec4i, device=device)
+    b.tris = wp.array(a.tris, dtype=wp.vec4f, device=device)
+    b.faces = wp.array(a.faces, dtype=wp.vec4i, device=device)
+    return b
 
 
 def pack_meshes(pk, sc, device: str, keep: list) -> int:
@@ -49,6 +69,7 @@ def pack_meshes(pk, sc, device: str, keep: list) -> int:
         sc.mesh_idx, sc.face_mat, sc.face_flags = (dummy(int, device), dummy(int, device),
                                                    dummy(int, device))
         sc.mesh_pts = dummy(wp.vec3, device)
+        sc.bvh, sc.mesh_bvh = wide_bvh_struct(None, None, device), C.MESH_BVH_WIDE
         return 0
     V = np.concatenate(verts).astype(np.float32)
     F = np.concatenate(faces).astype(np.int32).reshape(-1)
@@ -57,6 +78,9 @@ def pack_meshes(pk, sc, device: str, keep: list) -> int:
     mesh = wp.Mesh(points=points, indices=idx)
     keep += [points, idx, mesh]
     sc.has_mesh, sc.mesh = 1, mesh.id
+    sc.mesh_bvh = C.MESH_BVHS[pk.model.render.mesh_bvh]
+    sc.bvh = wide_bvh_struct(V, F, device)
+    keep.append(sc.bvh)
     sc.mesh_vn = wp.array(np.concatenate(normals).astype(np.float32), dtype=wp.vec3,
                           device=device)
     sc.mesh_uv = wp.array(np.concatenate(uvs).astype(np.float32), dtype=wp.vec2, device=device)

@@ -160,6 +160,11 @@ class Render(Model):
     photon_radius_px: Positive = described(
         2.0, "Photon mapping's gather radius in the first pass, in pixel widths at the "
         "visible point; it shrinks pass by pass (r_i² ∝ i^(α−1), α = 2/3).", unit="px")
+    mesh_bvh: Literal["wide", "warp"] = described(
+        "wide", "How rays find the triangles of meshes: wide, a 4-wide bounding volume "
+        "hierarchy whose nodes test four boxes and whose leaves test four triangles at once "
+        "(faster); warp, Warp's binary BVH (wp.mesh_query_ray). Both give the same hits, to "
+        "float32 rounding.")
     polarisation: bool = described(
         False, "Follow the polarisation of light: Stokes vectors per wavelength through the "
         "Mueller matrices of every interface (the light tracer), measurement rows back from "

@@ -1,0 +1,246 @@
+"""Ray queries on a 4-wide BVH (built on the host by :mod:`spectral.geometry.wide_bvh`).
+
+A node stores its four children's boxes per axis in ``vec4`` rows, so the slab test of one
+ray against four boxes is a few vector operations (the near and far planes are picked per
+axis by the sign of the direction, which also rejects the empty slots: lo = +inf, hi = −inf).
+The entered children are pushed without branches (a random ray's outcomes are unpredictable)
+with the nearest on top, each with its entry distance, and a popped node farther than the
+closest hit so far is skipped. A leaf is one block of four triangles tested together, in
+vector lanes, by the watertight test of Woop, Benthin and Wald (2013). The arrays are float32 whatever the working precision
+(the float64 twin keeps ``wp.vec4f``), like Warp's own BVH.
+"""
+
+import warp as wp
+
+STACK = 64  # entries; a tree of depth d needs 3·d + 4 (MAX_DEPTH, the builder's bound)
+MAX_DEPTH = (STACK - 4) // 3
+
+stack_i = wp.types.vector(length=STACK, dtype=wp.int32)
+stack_f = wp.types.vector(length=STACK, dtype=wp.float32)
+
+
+@wp.struct
+class WideBVHK:
+    boxes: wp.array(dtype=wp.vec4f)    # 6 rows per node: lo_x, hi_x, lo_y, hi_y, lo_z, hi_z
+    children: wp.array(dtype=wp.vec4i)  # inner node ≥ 0, leaf block −(b + 1)
+    tris: wp.array(dtype=wp.vec4f)     # 9 rows per block: x, y, z of v0, v1, v2
+    faces: wp.array(dtype=wp.vec4i)    # the mesh's face per lane, −1 empty
+
+
+@wp.struct
+class WideHit:
+    t: wp.float32
+    face: wp.int32   # −1: no hit
+    u: wp.float32    # barycentric weight of vertex 0 (wp.mesh_query_ray's convention)
+    v: wp.float32    # of vertex 1
+    normal: wp.vec3f  # normalised (v1 − v0) × (v2 − v0)
+
+
+@wp.func
+def safe_inverse(x: wp.float32) -> wp.float32:
+    """1/x with x kept away from zero (a ray along a box face gives 0·large, not 0·inf)."""
+    if wp.abs(x) < wp.float32(1.0e-20):
+        x = wp.where(x < wp.float32(0.0), wp.float32(-1.0e-20), wp.float32(1.0e-20))
+    return wp.float32(1.0) / x
+
+
+@wp.func
+def slab(bvh: WideBVHK, row: int, flip: int, o: wp.float32, inv: wp.float32):
+    """Entry and exit distances of the four boxes along one axis (row = 2·axis + 6·node)."""
+    near = bvh.boxes[row + flip]
+    far = bvh.boxes[row + 1 - flip]
+    return (near - wp.vec4f(o)) * inv, (far - wp.vec4f(o)) * inv
+
+
+@wp.func
+def enter_children(bvh: WideBVHK, node: int, o: wp.vec3f, inv: wp.vec3f, tmax: wp.float32):
+    """The entry distance of each of the node's four children (+inf where it is missed)."""
+    r = 6 * node
+    nx, fx = slab(bvh, r, int(inv[0] < wp.float32(0.0)), o[0], inv[0])
+    ny, fy = slab(bvh, r + 2, int(inv[1] < wp.float32(0.0)), o[1], inv[1])
+    nz, fz = slab(bvh, r + 4, int(inv[2] < wp.float32(0.0)), o[2], inv[2])
+    tn = wp.max(wp.max(nx, ny), wp.max(nz, wp.vec4f(wp.float32(0.0))))
+    # the exit widened by 2γ3 (pbrt-v4's conservative slab test)
+    tf = wp.min(wp.min(fx, fy), wp.min(fz, wp.vec4f(tmax))) * wp.float32(1.0000004)
+    inf = wp.float32(3.4e38)
+    return wp.vec4f(wp.where(tn[0] <= tf[0], tn[0], inf), wp.where(tn[1] <= tf[1], tn[1], inf),
+                    wp.where(tn[2] <= tf[2], tn[2], inf), wp.where(tn[3] <= tf[3], tn[3], inf))
+
+
+@wp.struct
+class WoopRay:
+    """A ray sheared so that it runs along +z from the origin (Woop, Benthin and Wald 2013):
+    the axes permuted (kz the largest component of d) and the shear constants."""
+    o: wp.vec3f
+    kx: int
+    ky: int
+    kz: int
+    sx: wp.float32
+    sy: wp.float32
+    sz: wp.float32
+
+
+@wp.func
+def woop_ray(o: wp.vec3f, d: wp.vec3f) -> WoopRay:
+    r = WoopRay()
+    r.o = o
+    a = wp.vec3f(wp.abs(d[0]), wp.abs(d[1]), wp.abs(d[2]))
+    kz = int(0)
+    if a[1] > a[0]:
+        kz = 1
+    if a[2] > a[kz]:
+        kz = 2
+    kx = (kz + 1) % 3
+    ky = (kx + 1) % 3
+    if d[kz] < wp.float32(0.0):  # keep the winding, so U, V, W keep their signs
+        kx, ky = ky, kx
+    r.kx = kx
+    r.ky = ky
+    r.kz = kz
+    r.sx = d[kx] / d[kz]
+    r.sy = d[ky] / d[kz]
+    r.sz = wp.float32(1.0) / d[kz]
+    return r
+
+
+@wp.func
+def leaf_t(bvh: WideBVHK, block: int, r: WoopRay):
+    """The watertight ray–triangle test of Woop, Benthin and Wald (2013) on the block's four
+    triangles at once. Per lane: the distance t (+inf on a miss) and the barycentric weights
+    of vertices 0 and 1. A shared edge's function is computed from the same two sheared
+    vertices in both triangles (exactly negated), so no ray slips between them."""
+    row = 9 * block
+    ax = bvh.tris[row + r.kx] - wp.vec4f(r.o[r.kx])
+    ay = bvh.tris[row + r.ky] - wp.vec4f(r.o[r.ky])
+    az = bvh.tris[row + r.kz] - wp.vec4f(r.o[r.kz])
+    bx = bvh.tris[row + 3 + r.kx] - wp.vec4f(r.o[r.kx])
+    by = bvh.tris[row + 3 + r.ky] - wp.vec4f(r.o[r.ky])
+    bz = bvh.tris[row + 3 + r.kz] - wp.vec4f(r.o[r.kz])
+    cx = bvh.tris[row + 6 + r.kx] - wp.vec4f(r.o[r.kx])
+    cy = bvh.tris[row + 6 + r.ky] - wp.vec4f(r.o[r.ky])
+    cz = bvh.tris[row + 6 + r.kz] - wp.vec4f(r.o[r.kz])
+    ax = ax - r.sx * az
+    ay = ay - r.sy * az
+    bx = bx - r.sx * bz
+    by = by - r.sy * bz
+    cx = cx - r.sx * cz
+    cy = cy - r.sy * cz
+    u = wp.cw_mul(cx, by) - wp.cw_mul(cy, bx)
+    v = wp.cw_mul(ax, cy) - wp.cw_mul(ay, cx)
+    w = wp.cw_mul(bx, ay) - wp.cw_mul(by, ax)
+    det = u + v + w
+    tt = wp.cw_mul(u, r.sz * az) + wp.cw_mul(v, r.sz * bz) + wp.cw_mul(w, r.sz * cz)
+    # inside: U, V, W of one sign (zeros allowed); det = 0 (edge-on, empty lanes) gives
+    # inf or NaN, which the caller's 0 < t < tmax rejects
+    lo = wp.min(wp.min(u, v), w)
+    hi = wp.max(wp.max(u, v), w)
+    inv = wp.cw_div(wp.vec4f(wp.float32(1.0)), det)
+    t = wp.cw_mul(tt, inv)
+    inf = wp.float32(3.4e38)
+    zero = wp.float32(0.0)
+    for k in range(4):
+        t[k] = wp.where(lo[k] < zero and hi[k] > zero, inf, t[k])
+    return t, wp.cw_mul(u, inv), wp.cw_mul(v, inv)
+
+
+@wp.func
+def lane_hit(bvh: WideBVHK, block: int, lane: int, t: wp.float32, w0: wp.float32,
+             w1: wp.float32) -> WideHit:
+    """The hit record of one lane of a leaf block."""
+    r = 9 * block
+    p0 = wp.vec3f(bvh.tris[r][lane], bvh.tris[r + 1][lane], bvh.tris[r + 2][lane])
+    p1 = wp.vec3f(bvh.tris[r + 3][lane], bvh.tris[r + 4][lane], bvh.tris[r + 5][lane])
+    p2 = wp.vec3f(bvh.tris[r + 6][lane], bvh.tris[r + 7][lane], bvh.tris[r + 8][lane])
+    h = WideHit()
+    h.t = t
+    h.face = bvh.faces[block][lane]
+    h.u = w0
+    h.v = w1
+    h.normal = wp.normalize(wp.cross(p1 - p0, p2 - p0))
+    return h
+
+
+@wp.func
+def wide_closest(bvh: WideBVHK, o: wp.vec3f, d: wp.vec3f, tmax: wp.float32) -> WideHit:
+    """The closest triangle hit at 0 < t < tmax (face −1 if none)."""
+    inv = wp.vec3f(safe_inverse(d[0]), safe_inverse(d[1]), safe_inverse(d[2]))
+    inf = wp.float32(3.4e38)
+    h = WideHit()
+    h.face = -1
+    h.t = tmax
+    best_block = int(-1)
+    best_lane = int(0)
+    best_w0 = wp.float32(0.0)
+    best_w1 = wp.float32(0.0)
+    ray = woop_ray(o, d)
+    si = stack_i()
+    sf = stack_f()
+    si[0] = 0
+    sf[0] = wp.float32(0.0)
+    sp = int(1)
+    while sp > 0:
+        sp -= 1
+        node = si[sp]
+        if sf[sp] > h.t:
+            continue
+        if node < 0:
+            block = -node - 1
+            t, w0, w1 = leaf_t(bvh, block, ray)
+            for k in range(4):  # without branches, as the pushes
+                closer = t[k] > wp.float32(0.0) and t[k] < h.t
+                h.t = wp.where(closer, t[k], h.t)
+                best_block = wp.where(closer, block, best_block)
+                best_lane = wp.where(closer, k, best_lane)
+                best_w0 = wp.where(closer, w0[k], best_w0)
+                best_w1 = wp.where(closer, w1[k], best_w1)
+            continue
+        tn = enter_children(bvh, node, o, inv, h.t)
+        kids = bvh.children[node]
+        # push the entered children without branches (the lanes' outcomes are unpredictable
+        # for incoherent rays), then swap the nearest to the top so that it pops first
+        base = sp
+        top = sp
+        for k in range(4):
+            si[sp] = kids[k]
+            sf[sp] = tn[k]
+            hit = int(tn[k] < inf)
+            top = wp.where(hit != 0 and tn[k] < sf[top], sp, top)
+            sp += hit
+        if sp - base > 1:
+            last = sp - 1
+            ti = si[top]
+            tf = sf[top]
+            si[top] = si[last]
+            sf[top] = sf[last]
+            si[last] = ti
+            sf[last] = tf
+    if best_block >= 0:
+        h = lane_hit(bvh, best_block, best_lane, h.t, best_w0, best_w1)
+    return h
+
+
+@wp.func
+def wide_any(bvh: WideBVHK, o: wp.vec3f, d: wp.vec3f, tmax: wp.float32) -> bool:
+    """Whether any triangle is hit at 0 < t < tmax (shadow rays: stops at the first)."""
+    inv = wp.vec3f(safe_inverse(d[0]), safe_inverse(d[1]), safe_inverse(d[2]))
+    ray = woop_ray(o, d)
+    inf = wp.float32(3.4e38)
+    si = stack_i()
+    si[0] = 0
+    sp = int(1)
+    while sp > 0:
+        sp -= 1
+        node = si[sp]
+        if node < 0:
+            t, w0, w1 = leaf_t(bvh, -node - 1, ray)
+            for k in range(4):
+                if t[k] > wp.float32(0.0) and t[k] < tmax:
+                    return True
+            continue
+        tn = enter_children(bvh, node, o, inv, tmax)
+        kids = bvh.children[node]
+        for k in range(4):
+            if tn[k] < inf:
+                si[sp] = kids[k]
+                sp += 1
+    return False

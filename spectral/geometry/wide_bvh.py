@@ -1,0 +1,201 @@
+"""A 4-wide bounding volume hierarchy for triangle meshes, built on the host.
+
+The tree the kernels of :mod:`kernels.wide_bvh` traverse: each node holds the boxes of up to
+four children as structure-of-arrays vectors (the low and high x of the four children in one
+``vec4``, and so on), so one ray meets all four boxes in a handful of vector operations; each
+leaf is one block of up to four triangles stored the same way (vertex 0 and the two edges,
+per axis). It is built as a binary tree by binned surface-area heuristic (Wald 2007, 16 bins
+per axis; small nodes by a median split) with leaves of at most four triangles, then
+collapsed into 4-wide nodes by opening, at each node, the child of largest surface area until
+four remain (the collapse of Embree's BVH4 and of pbrt-v4's wide BVH discussions).
+
+:func:`build` returns plain numpy arrays (:class:`WideArrays`); :func:`cached` keeps one
+build per mesh (by the hash of its vertices and faces) for the life of the process.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass
+
+import numpy as np
+
+LEAF = 4          # triangles per leaf block: the four lanes of a vec4
+BINS = 16         # SAH bins per axis
+MEDIAN_BELOW = 24  # nodes with fewer triangles split at the median (cheap, nearly as good)
+
+
+@dataclass(frozen=True)
+class WideArrays:
+    """The flat arrays of a 4-wide BVH (see the module docstring).
+
+    ``boxes`` (6·nodes, 4): per node the rows lo_x, hi_x, lo_y, hi_y, lo_z, hi_z of its four
+    children (an empty slot has lo = +inf, hi = −inf, which no ray enters); ``children``
+    (nodes, 4): an inner child's node index (≥ 0) or −(block + 1) for a leaf block;
+    ``tris`` (9·blocks, 4): per block the x, y, z of vertex 0, then of 1, then of 2;
+    ``faces`` (blocks, 4): the mesh's face index per lane, −1 for an empty lane (a triangle
+    of three equal points, which no ray hits)."""
+
+    boxes: np.ndarray
+    children: np.ndarray
+    tris: np.ndarray
+    faces: np.ndarray
+    depth: int
+
+    @property
+    def n_nodes(self) -> int:
+        return len(self.children)
+
+
+def _area(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    e = np.maximum(hi - lo, 0.0)
+    return e[..., 0] * e[..., 1] + e[..., 1] * e[..., 2] + e[..., 2] * e[..., 0]
+
+
+def _sah_split(cen: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """The best binned-SAH split of one node's triangles: (axis, mask of the left side) or
+    None when every centroid coincides."""
+    cmin, cmax = cen.min(0), cen.max(0)
+    ext = cmax - cmin
+    best = (np.inf, None)
+    for axis in np.flatnonzero(ext > 0):
+        b = np.minimum(((cen[:, axis] - cmin[axis]) / ext[axis] * BINS).astype(np.int64),
+                       BINS - 1)
+        count = np.bincount(b, minlength=BINS)
+        blo = np.full((BINS, 3), np.inf)
+        bhi = np.full((BINS, 3), -np.inf)
+        np.minimum.at(blo, b, lo)
+        np.maximum.at(bhi, b, hi)
+        # sweeps from the left and from the right: the boxes and counts of each prefix
+        llo, lhi = np.minimum.accumulate(blo), np.maximum.accumulate(bhi)
+        rlo = np.minimum.accumulate(blo[::-1])[::-1]
+        rhi = np.maximum.accumulate(bhi[::-1])[::-1]
+        nl = np.cumsum(count)[:-1]
+        nr = len(cen) - nl
+        cost = _area(llo[:-1], lhi[:-1]) * nl + _area(rlo[1:], rhi[1:]) * nr
+        cost = np.where((nl > 0) & (nr > 0), cost, np.inf)
+        k = int(np.argmin(cost))
+        if cost[k] < best[0]:
+            best = (cost[k], (axis, b <= k))
+    return best[1]
+
+
+class _Binary:
+    """The binary tree: per node its box and either two children or a run of triangles."""
+
+    def __init__(self, lo: np.ndarray, hi: np.ndarray, sah: bool = True):
+        self.tlo, self.thi, self.sah = lo, hi, sah
+        self.cen = 0.5 * (lo + hi)
+        self.lo, self.hi, self.kids, self.leaf = [], [], [], []
+        self.order: list[np.ndarray] = []
+
+    def node(self, idx: np.ndarray) -> int:
+        me = len(self.lo)
+        self.lo.append(self.tlo[idx].min(0))
+        self.hi.append(self.thi[idx].max(0))
+        self.kids.append(None)
+        self.leaf.append(None)
+        if len(idx) <= LEAF:
+            self.leaf[me] = idx
+            return me
+        split = None
+        if self.sah and len(idx) >= MEDIAN_BELOW:
+            split = _sah_split(self.cen[idx], self.tlo[idx], self.thi[idx])
+        if split is None:  # median along the widest centroid extent
+            c = self.cen[idx]
+            axis = int(np.argmax(c.max(0) - c.min(0)))
+            half = len(idx) // 2
+            part = np.argpartition(c[:, axis], half)
+            left, right = idx[part[:half]], idx[part[half:]]
+        else:
+            left, right = idx[split[1]], idx[~split[1]]
+        self.kids[me] = (self.node(left), self.node(right))
+        return me
+
+
+def _collapse(bt: _Binary, V: np.ndarray, F: np.ndarray) -> WideArrays:
+    """The 4-wide tree of a binary one: each wide node takes its binary node's children and
+    opens the largest inner one until it has four."""
+    area = _area(np.array(bt.lo), np.array(bt.hi))
+    boxes, children, tris, faces = [], [], [], []
+    depth = 0
+
+    def leaf_block(b: int) -> int:
+        idx = bt.leaf[b]
+        blk = np.zeros((9, LEAF))
+        fc = np.full(LEAF, -1, np.int64)
+        p = V[F[idx]]  # (k, 3 vertices, 3 axes)
+        blk[0:3, :len(idx)] = p[:, 0].T
+        blk[3:6, :len(idx)] = p[:, 1].T
+        blk[6:9, :len(idx)] = p[:, 2].T
+        fc[:len(idx)] = idx
+        tris.append(blk)
+        faces.append(fc)
+        return len(faces) - 1
+
+    def wide(b: int, level: int) -> int:
+        nonlocal depth
+        depth = max(depth, level)
+        me = len(children)
+        boxes.append(None)
+        children.append(None)
+        slots = list(bt.kids[b])
+        while len(slots) < 4:
+            inner = [s for s in slots if bt.kids[s] is not None]
+            if not inner:
+                break
+            s = max(inner, key=lambda k: area[k])
+            slots.remove(s)
+            slots += list(bt.kids[s])
+        box = np.empty((6, 4))
+        box[0::2], box[1::2] = np.inf, -np.inf
+        kid = np.zeros(4, np.int64)
+        for j, s in enumerate(slots):
+            box[0::2, j], box[1::2, j] = bt.lo[s], bt.hi[s]
+            kid[j] = -(leaf_block(s) + 1) if bt.kids[s] is None else wide(s, level + 1)
+        boxes[me], children[me] = box, kid
+        return me
+
+    if bt.kids[0] is None:  # a mesh of at most four triangles: one node, one leaf
+        box = np.empty((6, 4))
+        box[0::2], box[1::2] = np.inf, -np.inf
+        box[0::2, 0], box[1::2, 0] = bt.lo[0], bt.hi[0]
+        boxes.append(box)
+        children.append(np.array([-(leaf_block(0) + 1), 0, 0, 0]))
+    else:
+        wide(0, 1)
+    return WideArrays(boxes=np.concatenate(boxes).astype(np.float32),
+                      children=np.array(children, np.int32),
+                      tris=np.concatenate(tris).astype(np.float32),
+                      faces=np.array(faces, np.int32), depth=depth)
+
+
+def build(vertices: np.ndarray, faces: np.ndarray, max_depth: int | None = None) -> WideArrays:
+    """The 4-wide BVH of a triangle mesh (vertices (n, 3), faces (m, 3) indices). A tree
+    deeper than ``max_depth`` (the traversal's stack bound) is built again by median splits
+    alone, which keeps it balanced: ⌈log₄(m/4)⌉ + 1 levels."""
+    V = np.asarray(vertices, np.float64)
+    F = np.asarray(faces, np.int64).reshape(-1, 3)
+    if not len(F):
+        raise ValueError("a BVH needs at least one triangle")
+    p = V[F]
+    for sah in (True, False):
+        bt = _Binary(p.min(1), p.max(1), sah)
+        bt.node(np.arange(len(F)))
+        tree = _collapse(bt, V, F)
+        if max_depth is None or tree.depth <= max_depth:
+            break
+    return tree
+
+
+_CACHE: dict[str, WideArrays] = {}
+
+
+def cached(vertices: np.ndarray, faces: np.ndarray, max_depth: int | None = None) -> WideArrays:
+    """:func:`build`, once per mesh (vertices and faces hashed) in this process."""
+    v = np.ascontiguousarray(vertices, np.float32)
+    f = np.ascontiguousarray(faces, np.int32)
+    key = hashlib.sha1(v.tobytes() + b"|" + f.tobytes()).hexdigest() + f"|{max_depth}"
+    if key not in _CACHE:
+        _CACHE[key] = build(v, f, max_depth)
+    return _CACHE[key]

@@ -1,0 +1,142 @@
+"""kernels.wide_bvh: closest and any hits on the 4-wide BVH against brute force in float64,
+against wp.mesh_query_ray, and watertight where triangles meet."""
+
+import numpy as np
+import pytest
+import trimesh
+import warp as wp
+
+from kernels.probes import probe_mesh_query, probe_wide_rays
+from spectral.device.meshes import wide_bvh_struct
+
+
+def _brute(V, F, o, d):
+    """Closest hit of each ray over all triangles, Möller–Trumbore in float64 (inclusive
+    edges): (t, face), t = inf on a miss."""
+    p0, p1, p2 = (V[F[:, k]][None] for k in range(3))
+    e1, e2 = p1 - p0, p2 - p0
+    D = d[:, None]
+    pv = np.cross(D, e2)
+    det = (e1 * pv).sum(-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tv = o[:, None] - p0
+        u = (tv * pv).sum(-1) / det
+        q = np.cross(tv, e1)
+        v = (D * q).sum(-1) / det
+        t = (e2 * q).sum(-1) / det
+    ok = (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 1e-9) & (det != 0)
+    t = np.where(ok, t, np.inf)
+    return t.min(1), t.argmin(1)
+
+
+def _run(device, V, F, o, d, tmax=1e6):
+    bvh = wide_bvh_struct(V.astype(np.float32), F.astype(np.int32).reshape(-1), device)
+    n = len(o)
+    out = [wp.zeros(n, dtype=float, device=device), wp.zeros(n, dtype=int, device=device),
+           wp.zeros(n, dtype=wp.vec2, device=device), wp.zeros(n, dtype=wp.vec3, device=device),
+           wp.zeros(n, dtype=int, device=device)]
+    wp.launch(probe_wide_rays, dim=n, device=device,
+              inputs=[bvh, wp.array(o.astype(np.float32), dtype=wp.vec3, device=device),
+                      wp.array(d.astype(np.float32), dtype=wp.vec3, device=device),
+                      float(tmax)] + out)
+    return [a.numpy() for a in out]
+
+
+def _rays(n, seed, radius=3.0):
+    rng = np.random.default_rng(seed)
+    o = rng.normal(size=(n, 3))
+    o *= radius / np.linalg.norm(o, axis=1, keepdims=True)
+    d = rng.uniform(-1, 1, (n, 3)) - o
+    return o, d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+def test_closest_hits_match_brute_force_on_a_triangle_soup(device):
+    rng = np.random.default_rng(3)
+    n_tri = 600
+    V = (rng.uniform(-1, 1, (n_tri, 1, 3)) + 0.15 * rng.normal(size=(n_tri, 3, 3))).reshape(-1, 3)
+    F = np.arange(3 * n_tri).reshape(-1, 3)
+    o, d = _rays(4000, 4)
+    t, face, uv, normal, blocked = _run(device, V, F, o, d)
+    t_ref, f_ref = _brute(V, F, o, d)
+    hit = np.isfinite(t_ref)
+    assert 0.5 < hit.mean() < 1.0
+    # the same rays hit (a ray grazing an edge may go either way in float32: a handful)
+    assert np.count_nonzero((t > 0) != hit) <= 4
+    both = hit & (t > 0)
+    np.testing.assert_allclose(t[both], t_ref[both], rtol=2e-5)
+    assert np.mean(face[both] == f_ref[both]) > 0.998
+    # barycentrics put the hit point on the ray; the normal is the face's
+    p = V[F[face[both]]]
+    w = np.stack([uv[both, 0], uv[both, 1], 1 - uv[both].sum(1)], 1)
+    np.testing.assert_allclose((w[:, :, None] * p).sum(1), o[both] + t[both, None] * d[both],
+                               atol=2e-5)
+    assert w.min() > -1e-5
+    ng = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+    np.testing.assert_allclose(normal[both], ng / np.linalg.norm(ng, axis=1, keepdims=True),
+                               atol=1e-5)
+    np.testing.assert_array_equal(blocked.astype(bool), t > 0)
+
+
+def test_tmax_and_any_hit(device):
+    V, F = (np.asarray(a) for a in (trimesh.creation.icosphere(2).vertices,
+                                    trimesh.creation.icosphere(2).faces))
+    o, d = _rays(2000, 5)
+    t_ref, _ = _brute(V, F, o, d)
+    for tmax in (2.5, 3.0, 4.0):
+        t, _, _, _, blocked = _run(device, V, F, o, d, tmax)
+        clear = np.abs(t_ref - tmax) > 1e-4
+        np.testing.assert_array_equal((t > 0)[clear], (t_ref < tmax)[clear])
+        np.testing.assert_array_equal(blocked.astype(bool)[clear], (t_ref < tmax)[clear])
+
+
+def test_agrees_with_warp_mesh_query(device):
+    tm = trimesh.creation.icosphere(subdivisions=4)
+    V, F = np.asarray(tm.vertices), np.asarray(tm.faces)
+    o, d = _rays(20000, 6)
+    t, face, _, _, blocked = _run(device, V, F, o, d)
+    mesh = wp.Mesh(points=wp.array(V.astype(np.float32), dtype=wp.vec3, device=device),
+                   indices=wp.array(F.astype(np.int32).reshape(-1), dtype=int, device=device))
+    n = len(o)
+    out = [wp.zeros(n, dtype=float, device=device), wp.zeros(n, dtype=int, device=device),
+           wp.zeros(n, dtype=int, device=device)]
+    wp.launch(probe_mesh_query, dim=n, device=device,
+              inputs=[mesh.id, wp.array(o.astype(np.float32), dtype=wp.vec3, device=device),
+                      wp.array(d.astype(np.float32), dtype=wp.vec3, device=device), 1e6] + out)
+    tw, fw, bw = (a.numpy() for a in out)
+    assert np.count_nonzero((t > 0) != (tw > 0)) <= 2
+    both = (t > 0) & (tw > 0)
+    np.testing.assert_allclose(t[both], tw[both], rtol=1e-5)
+    assert np.mean(face == fw) > 0.9995
+    np.testing.assert_array_equal(blocked, bw)
+
+
+def test_watertight_at_vertices_and_edges(device):
+    """Rays from inside a closed mesh aimed exactly at its vertices and edge midpoints (where
+    two to six triangles meet) all hit: none slips through a crack."""
+    tm = trimesh.creation.icosphere(subdivisions=3)
+    V, F = np.asarray(tm.vertices), np.asarray(tm.faces)
+    targets = np.concatenate([V, V[tm.edges_unique].mean(1)])
+    origins = np.zeros_like(targets) + np.array([0.01, -0.02, 0.03])
+    d = targets - origins
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    t, face, _, _, blocked = _run(device, V, F, origins, d)
+    assert np.all(t > 0) and np.all(face >= 0) and np.all(blocked == 1)
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_axis_aligned_rays_on_a_box(device, axis):
+    """Directions with zero components (infinite reciprocals) and rays along box faces."""
+    box = trimesh.creation.box(extents=(2, 2, 2))
+    V, F = np.asarray(box.vertices), np.asarray(box.faces)
+    g = np.linspace(-1.2, 1.2, 13)
+    a, b = np.meshgrid(g, g)
+    o = np.zeros((a.size, 3))
+    o[:, (axis + 1) % 3], o[:, (axis + 2) % 3] = a.ravel(), b.ravel()
+    o[:, axis] = -5.0
+    d = np.zeros_like(o)
+    d[:, axis] = 1.0
+    t, _, _, _, _ = _run(device, V, F, o, d)
+    inside = (np.abs(a.ravel()) < 1 - 1e-9) & (np.abs(b.ravel()) < 1 - 1e-9)
+    outside = (np.abs(a.ravel()) > 1 + 1e-9) | (np.abs(b.ravel()) > 1 + 1e-9)
+    np.testing.assert_allclose(t[inside], 4.0, rtol=1e-6)
+    assert np.all(t[outside] < 0)
