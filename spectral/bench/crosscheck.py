@@ -6,8 +6,10 @@ grey box, a glass ball over a floor), each rendered by our ``path`` and by Mitsu
 the same run. Printed per scene: the mean-Y ratio, the 8×8-block error between the two
 renderers, and next to it the block error the seed-to-seed noise of each renderer alone
 predicts; they agree when the ratio is within 1% and the block error within twice what
-the noise predicts. ``--speed`` times both on S1 (the Whitted scene) at 16 spp, physically based
-(``path``), median of ``--runs``. Mitsuba runs in its own virtual environment
+the noise predicts. ``--speed`` times both at 16 spp, physically based (``path``), medians of ``--runs``: on
+S1 (the Whitted scene) and on the mesh scene of ``spectral bench trace`` (S1 with its glass
+sphere an 81,920-triangle icosphere, the same PLY file for both renderers), and light
+tracing against ``ptracer``. Mitsuba runs in its own virtual environment
 (``--venv``, default ``~/.venvs/peer-mi``); the scenes are converted by
 :mod:`spectral.bench.mitsuba_scene`.
 """
@@ -145,9 +147,13 @@ def _median_render(data: dict, runs: int, **warm_up) -> tuple[float, object]:
     return statistics.median(times), res
 
 
-def speed(spp: int, runs: int, venv: str = VENV) -> dict | None:
-    """S1 at 512×512, ``path`` physically based: our median seconds and Mitsuba's."""
-    data = json.loads(json.dumps(read_scene_data("whitted")[0]))
+def speed(spp: int, runs: int, venv: str = VENV, mesh: bool = False) -> dict | None:
+    """S1 at 512×512, ``path`` physically based (with ``mesh``: the bench's mesh scene, its
+    glass sphere an 81,920-triangle icosphere): our median seconds and Mitsuba's."""
+    from spectral.bench.trace import mesh_scene
+
+    data = mesh_scene(6) if mesh else json.loads(json.dumps(read_scene_data("whitted")[0]))
+    label = "mesh scene" if mesh else "S1"
     data["render"].update(integrator="path", filter="box", spp=spp)
     data["materials"]["floor"].pop("texture")           # flat spectra convert; albedo 1·C
     data["materials"]["floor"]["colour"] = 0.45
@@ -155,15 +161,16 @@ def speed(spp: int, runs: int, venv: str = VENV) -> dict | None:
     before = record.load()
     ours, res = _median_render(data, runs, size=(16, 16), spp=1)
     samples = 512 * 512 * spp
-    record.measured("mitsuba", "ours S1 path", None, ours, before,
+    record.measured("mitsuba", f"ours {label} path", None, ours, before,
                     samples_per_s=samples / ours, mrays_per_s=res.rays / ours / 1e6)
     if mi and mi[1]:
-        record.measured("mitsuba", "Mitsuba 3 llvm_ad_spectral S1 path", None,
+        record.measured("mitsuba", f"Mitsuba 3 llvm_ad_spectral {label} path", None,
                         statistics.median(mi[1]), before,
                         samples_per_s=samples / statistics.median(mi[1]))
     return {"ours_s": ours, "rays_per_s": res.rays / ours,
             "mitsuba_s": statistics.median(mi[1]) if mi and mi[1] else None,
-            "mitsuba": mi[2] if mi else None}
+            "mitsuba": mi[2] if mi else None, "label": label,
+            "y_ratio": float(res.xyz[..., 1].mean() / mi[0][0][..., 1].mean()) if mi else None}
 
 
 def photon_speed(photons: int, runs: int, venv: str = VENV, size: int = 128) -> dict:
@@ -223,11 +230,14 @@ def main(argv: list[str]) -> int:
               f"{r['block_error']:10.4f} {r['expected']:15.4f} {r['noise_ours']:11.4f} "
               f"{r['noise_mitsuba']:14.4f}")
     if a.speed:
-        s = speed(16, a.runs, a.venv)
-        mi = s["mitsuba_s"]
-        print(f"\nS1 512x512 16 spp, path (physically based): ours {s['ours_s']:.2f} s "
-              f"({s['rays_per_s'] / 1e6:.2f} M rays/s), Mitsuba 3 {mi:.2f} s: "
-              f"ours/Mitsuba = {s['ours_s'] / mi:.2f}x the time")
+        print()
+        for mesh in (False, True):
+            s = speed(16, a.runs, a.venv, mesh)
+            mi = s["mitsuba_s"]
+            print(f"{s['label']} 512x512 16 spp, path (physically based): ours "
+                  f"{s['ours_s']:.2f} s ({s['rays_per_s'] / 1e6:.2f} M rays/s), Mitsuba 3 "
+                  f"{mi:.2f} s: ours/Mitsuba = {s['ours_s'] / mi:.2f}x the time (images' "
+                  f"mean Y ratio {s['y_ratio']:.4f})")
         p = photon_speed(a.photons, a.runs, a.venv)
         print(f"light tracing, glass ball caustic, {a.photons:,} photons: ours "
               f"{p['ours_photons_per_s'] / 1e6:.2f} M photons/s, Mitsuba 3 ptracer "

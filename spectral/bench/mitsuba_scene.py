@@ -31,12 +31,13 @@ raises :class:`Unconvertible` naming the field, rather than converting it approx
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from numbers import Real
 
 import numpy as np
 
 from spectral.scene import AreaLight, LoadedScene, PointLight
-from spectral.scene.objects import Box, Plane, Sphere
+from spectral.scene.objects import Box, MeshObject, Plane, Sphere
 
 
 class Unconvertible(ValueError):
@@ -99,7 +100,22 @@ def _bsdf(mat, field: str) -> dict:
                         f"(kt = 1, a constant ior) converts (got {', '.join(kinds) or 'none'})")
 
 
-def _shape(obj, mat, field: str) -> dict:
+def _mesh(obj, loaded: LoadedScene, field: str) -> dict:
+    """A PLY or OBJ mesh with its transform; smooth: Mitsuba interpolates the file's vertex
+    normals (or its own, area-weighted), so compare a mesh that carries its normals."""
+    path = loaded.resolve(obj.file)
+    kind = {".ply": "ply", ".obj": "obj"}.get(Path(path).suffix.lower())
+    if kind is None:
+        raise Unconvertible(f"{field}.file: PLY and OBJ meshes convert (got {path})")
+    return {"type": kind, "filename": str(path), "face_normals": not obj.smooth,
+            "to_world": obj.transform.matrix().tolist()}
+
+
+def _shape(obj, mat, field: str, loaded: LoadedScene | None = None) -> dict:
+    if isinstance(obj, MeshObject) and loaded is not None:
+        out = _mesh(obj, loaded, field)
+        out["bsdf"] = _bsdf(mat, f"{field}.material")
+        return out
     if isinstance(obj, Sphere):
         out = {"type": "sphere", "center": list(map(float, obj.center)),
                "radius": float(obj.radius)}
@@ -115,7 +131,7 @@ def _shape(obj, mat, field: str) -> dict:
         out = {"type": "cube", "to_world": _frame(obj.center, [half[0], 0, 0],
                                                    [0, half[1], 0], [0, 0, half[2]])}
     else:
-        raise Unconvertible(f"{field}: spheres, rectangles and boxes convert "
+        raise Unconvertible(f"{field}: spheres, rectangles, boxes and meshes convert "
                             f"(got {obj.type}{' without size' if obj.type == 'plane' else ''})")
     if obj.transform.matrix().tolist() != np.eye(4).tolist():
         raise Unconvertible(f"{field}.transform: give the shape in world coordinates")
@@ -169,7 +185,7 @@ def to_mitsuba(loaded: LoadedScene, spp: int) -> dict:
                             "rfilter": {"type": "box"}, "pixel_format": "xyz"}}}
     for i, obj in enumerate(m.objects):
         mat = obj.material if not isinstance(obj.material, str) else m.materials[obj.material]
-        out[f"object{i}"] = _shape(obj, mat, f"objects[{i}]")
+        out[f"object{i}"] = _shape(obj, mat, f"objects[{i}]", loaded)
     for i, light in enumerate(m.lights):
         out[f"light{i}"] = _light(light, f"lights[{i}]")
     bg = r.background

@@ -38,17 +38,41 @@ def peers_dir(option: str | None = None) -> Path | None:
     return p if p.is_dir() else None
 
 
-def run_peer(script: str, args: list[str], venv: str, env: dict | None = None,
-             folder: str | None = None) -> dict | None:
-    """Run a peer script in its own virtual environment; the JSON record it prints last, or
-    None when the script or the environment is missing."""
+def _peer_stdout(script: str, args: list[str], venv: str, env: dict | None,
+                 folder: str | None) -> list[str] | None:
     where = peers_dir(folder)
     py = Path(venv).expanduser() / "bin" / "python"
     if where is None or not (where / script).exists() or not py.exists():
         return None
     out = subprocess.run([str(py), str(where / script), *args], capture_output=True, text=True,
                          timeout=600, env={**os.environ, **(env or {})})
-    lines = out.stdout.splitlines()
+    return out.stdout.splitlines()
+
+
+def run_peer_rows(script: str, args: list[str], venv: str, env: dict | None = None,
+                  folder: str | None = None) -> list[dict] | None:
+    """Run a peer script that prints one JSON object per line; all of them (None when the
+    script or the environment is missing)."""
+    lines = _peer_stdout(script, args, venv, env, folder)
+    if lines is None:
+        return None
+    rows = []
+    for line in lines:
+        if line.startswith("{"):
+            try:
+                rows.append(json.loads(line))
+            except json.JSONDecodeError:
+                continue
+    return rows
+
+
+def run_peer(script: str, args: list[str], venv: str, env: dict | None = None,
+             folder: str | None = None) -> dict | None:
+    """Run a peer script in its own virtual environment; the JSON record it prints last, or
+    None when the script or the environment is missing."""
+    lines = _peer_stdout(script, args, venv, env, folder)
+    if lines is None:
+        return None
     for i in range(len(lines) - 1, -1, -1):      # the last JSON object, on one line or many
         if lines[i].startswith("{"):
             try:

@@ -113,6 +113,10 @@ def _parse(argv):
     ap.add_argument("--meshes", default="ico6,ico8", help="comma-separated: ico6, ico8")
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--json", default=None, help="also write the rows to this JSON file")
+    ap.add_argument("--peers", action="store_true", help="also run OpenGL (moderngl on Mesa "
+                    "llvmpipe, ~/.venvs/peer-gl) before and after ours, in this run")
+    ap.add_argument("--peers-dir", default=None, help="folder of the peer scripts (default "
+                    "$SPECTRAL_PEERS, or the checkout's ../shared/peers)")
     a = ap.parse_args(argv)
     a.names = [m.strip() for m in a.meshes.split(",") if m.strip()]
     for n in a.names:
@@ -121,20 +125,48 @@ def _parse(argv):
     return a
 
 
-def _print_table(rows: list[dict], size: int) -> None:
-    """One line per case, with the peer's fps (at 512×512 only) and our ratio to it."""
+# our meshes by the names of the peer's scene (shared/peers/raster_scene.py)
+PEER_MESH = {"ico6": "ico6_82k", "ico8": "ico8_1.3M"}
+
+
+def run_llvmpipe(a) -> list[dict] | None:
+    """The peer's rows (mesh, mode, fps) from one run of its benchmark, or None."""
+    from spectral.bench.peers import run_peer_rows
+
+    before = record.load()
+    rows = run_peer_rows("mgl_anchor.py", ["bench", "--frames", str(a.frames or 15)],
+                         "~/.venvs/peer-gl", {"ANCHOR_RES": str(a.size)}, a.peers_dir)
+    for r in rows or []:
+        record.measured("raster", f"OpenGL llvmpipe {r['mesh']} {r['mode']}", None,
+                        r["median_s"], before, fps=r["fps"])
+    return rows or None
+
+
+def _peer_fps(runs: list[list[dict]] | None, mesh: str, mode: str, size: int) -> tuple:
+    """The peer's fps for one case: the median of this run's peer runs, or the quoted one."""
+    if runs:
+        fps = [r["fps"] for rows in runs for r in rows
+               if r["mesh"] == PEER_MESH.get(mesh) and r["mode"] == mode]
+        if fps:
+            return float(np.median(fps)), "run"
+    return (PEER_FPS[mesh][mode] if size == 512 else float("nan")), "quoted"
+
+
+def _print_table(rows: list[dict], size: int, peer_runs=None) -> None:
+    """One line per case, with the peer's fps (run beside ours, or quoted at 512×512) and
+    our ratio to it."""
     hdr = (f"{'mesh':<6} {'triangles':>10} {'mode':<8} {'thr':>3} {'ms':>8} {'fps':>7} "
-           f"{'Mtri/s':>7} {'llvmpipe fps':>12} {'ratio':>6}")
+           f"{'Mtri/s':>7} {'llvmpipe fps':>12} {'':6} {'ratio':>6}")
     print()
     print(hdr)
     print("-" * len(hdr))
     for r in rows:
-        peer = PEER_FPS[r["mesh"]][r["mode"]] if size == 512 else float("nan")
+        peer, how = _peer_fps(peer_runs, r["mesh"], r["mode"], size)
         ratio = r["fps"] / peer
         print(f"{r['mesh']:<6} {r['tris']:>10,} {r['mode']:<8} {r['threads']:>3} "
               f"{r['median_s'] * 1e3:>8.2f} {r['fps']:>7.1f} {r['mtris_s']:>7.1f} "
-              f"{peer:>12.1f} {ratio:>6.2f}")
-        r["peer_fps"], r["ratio"] = peer, ratio
+              f"{peer:>12.1f} {how:6} {ratio:>6.2f}")
+        r["peer_fps"], r["peer"], r["ratio"] = peer, how, ratio
 
 
 def _print_scaling(rows: list[dict], names, all_threads: int) -> None:
@@ -161,7 +193,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"machine check: {all_threads} threads of plain compute ran "
               f"{machine_parallelism(all_threads):.2f}x one thread (a shared, busy machine "
               "gives less than the core count)")
-    rows = []
+    rows, peer_runs = [], []
+    if a.peers:
+        peer_runs.append(run_llvmpipe(a))
     t0 = time.perf_counter()
     raster(M.icosphere(1), size=(16, 16), threads=1)
     print(f"compile/load of the kernels: {time.perf_counter() - t0:.1f} s (not counted)")
@@ -171,7 +205,14 @@ def main(argv: list[str] | None = None) -> int:
         rows += bench_mesh(name, MESHES[name], threads_list, frames, a.size)
         print(f"  {name}: loaded ({rows[-1]['tris']:,} triangles, mesh + normals "
               f"{rows[-1]['load_s']:.2f} s), peak RSS so far {_rss_mib():.0f} MiB")
-    _print_table(rows, a.size)
+    if a.peers:
+        peer_runs.append(run_llvmpipe(a))
+        peer_runs = [r for r in peer_runs if r]
+        if not peer_runs:
+            print("OpenGL llvmpipe (side by side): not available (python3 -m venv "
+                  "~/.venvs/peer-gl && ~/.venvs/peer-gl/bin/pip install moderngl trimesh "
+                  "imageio numpy scipy)")
+    _print_table(rows, a.size, peer_runs)
     if len(threads_list) > 1:
         _print_scaling(rows, a.names, all_threads)
     if all_threads > 1:
@@ -180,8 +221,8 @@ def main(argv: list[str] | None = None) -> int:
     print()
     print(f"peak RSS {peak:.0f} MiB (limit for the 1.31M mesh: {RSS_LIMIT_MIB} MiB) - "
           f"{'ok' if peak <= RSS_LIMIT_MIB else 'OVER'}")
-    print("peer: OpenGL (moderngl) on Mesa llvmpipe, both cores, BENCHMARKS.md (quoted); "
-          "ratio = our fps / peer fps")
+    print("peer: OpenGL (moderngl) on Mesa llvmpipe, both cores: run = the median of its runs "
+          "before and after ours (--peers), quoted = BENCHMARKS.md; ratio = our fps / peer fps")
     if a.json:
         write_text(a.json, json.dumps(dict(rows=rows, peak_rss_mib=peak,
                                            cpu_count=os.cpu_count()), indent=1))

@@ -20,6 +20,7 @@ BENCHMARKS = {
     "distributed": ("spectral.bench.distributed", "Dask LocalCluster speed-up"),
     "mitsuba": ("spectral.bench.crosscheck", "path tracing against Mitsuba 3 path, and timed"),
     "stages": ("spectral.bench.stages", "where a Whitted camera sample's time goes"),
+    "flags": ("spectral.bench.flags", "the CPU compiler's flags for the kernels, on S1"),
 }
 
 

@@ -17,6 +17,13 @@ from spectral.errors import ParameterError
 
 wp.config.log_level = wp.LOG_WARNING  # no greeting, no "module loaded" lines
 
+# The C++ compiler's flags for the CPU kernels (Warp's cpu_compiler_flags), for benchmarks
+# and tuning: unset keeps Warp's default. The flags are part of Warp's cache key, so each
+# setting compiles its own kernels once. ``spectral bench flags`` measures the choices.
+FLAGS_ENV = "SPECTRAL_CPU_FLAGS"
+if FLAGS_ENV in os.environ:
+    wp.config.cpu_compiler_flags = os.environ[FLAGS_ENV]
+
 
 def _init_quietly() -> None:
     if getattr(wp, "_spectral_ready", False):

@@ -90,3 +90,18 @@ def test_light_tracing_agrees_with_mitsuba_ptracer():
     r = crosscheck.photon_speed(400_000, runs=1, size=48)
     assert r["y_ratio"] == pytest.approx(1.0, abs=0.03)
     assert r["ours_photons_per_s"] > 0 and r["mitsuba_paths_per_s"] > 0
+
+
+def test_a_mesh_converts_with_its_file_transform_and_normals():
+    from spectral.bench.trace import mesh_scene
+
+    data = mesh_scene(2)
+    data["render"].update(integrator="path", filter="box")
+    data["materials"]["floor"].pop("texture")
+    data["materials"]["floor"]["colour"] = 0.45
+    mi = to_mitsuba(load_scene(data), spp=4)
+    shape = mi["object1"]
+    assert shape["type"] == "ply" and Path(shape["filename"]).exists()
+    assert shape["face_normals"] is False                    # smooth: interpolated normals
+    assert np.array(shape["to_world"])[:3, 3] == pytest.approx([-1.1, 1.0, 0.0])
+    assert shape["bsdf"]["type"] == "dielectric"

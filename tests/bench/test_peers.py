@@ -20,3 +20,26 @@ def test_a_missing_peer_is_said_not_failed(tmp_path, capsys):
     assert rays.main(["--rays", "2000", "--runs", "1", "--subdivisions", "2", "--peers",
                       "--peers-dir", str(tmp_path)]) == 0
     assert "Embree 4 (side by side): not available" in capsys.readouterr().out
+
+
+HAVE_GL = (Path.home() / ".venvs" / "peer-gl" / "bin" / "python").exists()
+
+
+def test_raster_peer_figures_are_this_runs_or_marked_quoted():
+    from spectral.bench import raster
+
+    runs = [[{"mesh": "ico6_82k", "mode": "flat", "fps": 50.0}],
+            [{"mesh": "ico6_82k", "mode": "flat", "fps": 70.0}]]
+    assert raster._peer_fps(runs, "ico6", "flat", 512) == (60.0, "run")
+    assert raster._peer_fps(runs, "ico6", "phong", 512) == (raster.PEER_FPS["ico6"]["phong"],
+                                                            "quoted")
+    assert raster._peer_fps(None, "ico8", "flat", 512)[1] == "quoted"
+
+
+@pytest.mark.skipif(not HAVE_GL, reason="moderngl is not installed in ~/.venvs/peer-gl")
+def test_raster_runs_llvmpipe_beside_ours(capsys):
+    from spectral.bench import raster
+
+    assert raster.main(["--meshes", "ico6", "--frames", "2", "--size", "64", "--peers"]) == 0
+    out = capsys.readouterr().out
+    assert " run " in out and "OpenGL llvmpipe (side by side): not available" not in out
