@@ -106,7 +106,8 @@ def _measure(a, label, o, d, mesh, n_all):
     agree = float(np.mean((hits["4-wide BVH"] > 0) == (hits["wp.mesh_query_ray"] > 0)))
     rates = {}
     print(f"{label} rays ({100 * float((hits['4-wide BVH'] > 0).mean()):.0f} % hit; the two "
-          f"structures agree on {100 * agree:.4f} % of the rays; 4-wide build {build:.2f} s):")
+          f"structures agree on {100 * agree:.4f} % of the rays; 4-wide build "
+          f"{f'{build:.2f} s' if build > 0.01 else 'cached'}):")
     for (k, n), ts in times.items():
         r = len(o) / float(np.median(ts)) / 1e6
         rates[(k, n)] = r
@@ -129,21 +130,25 @@ def main(argv: list[str]) -> int:
           f"per set, median of {a.runs} interleaved runs")
     rates = _measure(a, "random", *_rays(a.rays), mesh, n_all)
     _measure(a, "camera", *_camera_rays(a.rays), mesh, n_all)
-    best = max(rates[(k, n_all)] for k in ("4-wide BVH", "wp.mesh_query_ray"))
+    # the peers against our faster structure, at their thread counts, on random rays
+    one, many = (max(rates[(k, n)] for k in ("4-wide BVH", "wp.mesh_query_ray"))
+                 for n in (1, n_all))
     if a.peers:
-        _embree(a, best)
-    _quoted(best)
+        _embree(a, one, many)
+    _quoted(one, many)
     return 0
 
 
-def _quoted(ours: float) -> None:
-    print("peers (BENCHMARKS.md, this kind of machine):")
+def _quoted(one: float, many: float) -> None:
+    """The quoted peers beside our rate at their thread count (one thread or all)."""
+    print("peers (BENCHMARKS.md, this kind of machine; quoted, not run):")
     for name, v in quoted("rays").items():
+        ours = one if ("1 thread" in name or "1 launch" in name) else many
         print(f"  {name:38s} {v:5.2f} M rays/s   ours/peer {ours / v:4.2f}")
         record.quoted_figure("rays", name, mrays_per_s=v)
 
 
-def _embree(a, ours: float) -> None:
+def _embree(a, one: float, many: float) -> None:
     """Embree 4 (embreex) on the same mesh and the same kind of rays, in this run."""
     before = record.load()
     rec = run_peer("bench_rays.py", [str(a.rays), str(a.subdivisions)], "~/.venvs/peer-ray",
@@ -154,6 +159,7 @@ def _embree(a, ours: float) -> None:
         return
     for key, threads in (("embreex_1thread", 1), ("embreex_2threads", 2)):
         m = rec[key]
+        ours = one if threads == 1 else many
         print(f"Embree 4 (embreex), {threads} thread(s), this run: {m['Mrays_per_s']:5.2f} M "
               f"rays/s   ours/peer {ours / m['Mrays_per_s']:4.2f}")
         record.measured("rays", "Embree 4 (embreex)", threads, m["median_s"], before,

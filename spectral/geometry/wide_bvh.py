@@ -72,7 +72,9 @@ def _sah_split(cen: np.ndarray, lo: np.ndarray, hi: np.ndarray):
         rhi = np.maximum.accumulate(bhi[::-1])[::-1]
         nl = np.cumsum(count)[:-1]
         nr = len(cen) - nl
-        cost = _area(llo[:-1], lhi[:-1]) * nl + _area(rlo[1:], rhi[1:]) * nr
+        # a side costs its blocks of four, not its triangles (leaves are tested four at once)
+        bl, br = -(-nl // LEAF), -(-nr // LEAF)
+        cost = _area(llo[:-1], lhi[:-1]) * bl + _area(rlo[1:], rhi[1:]) * br
         cost = np.where((nl > 0) & (nr > 0), cost, np.inf)
         k = int(np.argmin(cost))
         if cost[k] < best[0]:
@@ -104,7 +106,8 @@ class _Binary:
         if split is None:  # median along the widest centroid extent
             c = self.cen[idx]
             axis = int(np.argmax(c.max(0) - c.min(0)))
-            half = len(idx) // 2
+            # at a multiple of four, so that the leaves below come out full
+            half = min(max(LEAF * round(len(idx) / (2 * LEAF)), 1), len(idx) - 1)
             part = np.argpartition(c[:, axis], half)
             left, right = idx[part[:half]], idx[part[half:]]
         else:
