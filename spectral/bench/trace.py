@@ -2,8 +2,9 @@
 
 Prints seconds, camera samples per second and rays per second (camera + secondary + shadow)
 with 1 thread and with all threads, the scaling, and a comparison with the peers' figures of
-BENCHMARKS.md. With ``--peers`` it also runs Mitsuba 3 on S1 through the peer script of
-the peers folder (:mod:`spectral.bench.peers`) when its virtual environment exists, so the ratio comes from one run.
+BENCHMARKS.md. With ``--peers`` it also runs Mitsuba 3 and LuxCoreRender on S1 through the
+peer scripts of the peers folder (:mod:`spectral.bench.peers`) where their virtual
+environments exist, once before ours and once after, so the ratios come from one run.
 Timings are the median of ``--runs`` warm renders (kernels compiled and loaded before).
 """
 
@@ -60,7 +61,8 @@ def _parse(argv: list[str]):
     p.add_argument("--size", type=int, default=512)
     p.add_argument("--spp", type=int, default=16)
     p.add_argument("--peers", action="store_true",
-                   help="also run Mitsuba 3 (~/.venvs/peer-mi) on S1 in this run")
+                   help="also run Mitsuba 3 (~/.venvs/peer-mi) and LuxCoreRender "
+                        "(~/.venvs/peer-lux) on S1, before and after ours, in this run")
     p.add_argument("--peers-dir", default=None,
                    help="folder of the peer scripts (default $SPECTRAL_PEERS, or the "
                         "checkout's ../shared/peers)")
@@ -73,25 +75,46 @@ def _parse(argv: list[str]):
     return a
 
 
-def _peers(a, ours: float, samples: int) -> None:
+# The peers run on S1 with --peers: (name, script, arguments, virtual environment)
+S1_PEERS = (("Mitsuba 3 llvm_ad_spectral", "mi_s1.py", ["llvm_ad_spectral"], "~/.venvs/peer-mi",
+             "mitsuba numpy pillow"),
+            ("LuxCoreRender PATHCPU", "lux_s1.py", ["PATHCPU"], "~/.venvs/peer-lux",
+             "pyluxcore numpy pillow"))
+
+
+def run_s1_peers(a) -> dict[str, float | None]:
+    """One run of each installed peer on S1: its median seconds (None when not installed)."""
+    out = {}
+    for name, script, args, venv, _ in S1_PEERS:
+        before = record.load()
+        rec = run_peer(script, args, venv, {"ANCHOR_RES": str(a.size),
+                                            "ANCHOR_SPP": str(a.spp)}, a.peers_dir)
+        out[name] = None if rec is None else float(rec["median_s"])
+        if rec is not None:
+            record.measured("trace", f"{name} S1", rec.get("threads"), rec["median_s"], before,
+                            samples_per_s=a.size * a.size * a.spp / rec["median_s"])
+    return out
+
+
+def _peers(a, ours: float, samples: int, runs: list[dict]) -> None:
     print("\nS1 against the peers (BENCHMARKS.md figures, this kind of machine; "
           "ratio > 1: we are faster):")
     for name, sec in quoted("s1").items():
-        print(f"  {name:30s} {sec:6.2f} s   ratio {sec / ours * (samples / 4194304):5.2f}")
+        print(f"  {name:30s} {sec:6.2f} s   ratio {sec / ours * (samples / 4194304):5.2f}"
+              "   (quoted)")
         record.quoted_figure("trace", name, seconds=sec, size=512, spp=16)
     if not a.peers:
         return
-    before = record.load()
-    rec = run_peer("mi_s1.py", ["llvm_ad_spectral"], "~/.venvs/peer-mi",
-                   {"ANCHOR_RES": str(a.size), "ANCHOR_SPP": str(a.spp)}, a.peers_dir)
-    if rec is None:
-        print("  Mitsuba 3 (side by side): not available (python3 -m venv ~/.venvs/peer-mi "
-              "&& ~/.venvs/peer-mi/bin/pip install mitsuba numpy pillow)")
-    else:
-        print(f"  Mitsuba 3 llvm_ad_spectral, this run: {rec['median_s']:.3f} s  "
-              f"ratio {rec['median_s'] / ours:.2f}")
-        record.measured("trace", "Mitsuba 3 llvm_ad_spectral S1", rec.get("threads"),
-                        rec["median_s"], before, samples_per_s=samples / rec["median_s"])
+    print("  in this run, before and after ours (median of their medians):")
+    for name, _, _, venv, pkgs in S1_PEERS:
+        got = [r[name] for r in runs if r.get(name) is not None]
+        if not got:
+            print(f"  {name} (side by side): not available (python3 -m venv {venv} && "
+                  f"{venv}/bin/pip install {pkgs})")
+            continue
+        sec = statistics.median(got)
+        print(f"  {name:30s} {sec:6.2f} s   ratio {sec / ours:5.2f}   "
+              f"({', '.join(f'{g:.2f}' for g in got)} s)")
 
 
 def _memory() -> None:
@@ -113,7 +136,9 @@ def main(argv: list[str]) -> int:
     samples = a.size * a.size * a.spp
     print(f"machine: {os.cpu_count()} cores, {n_all} usable; warp CPU kernels; "
           f"{a.size}x{a.size}, {a.spp} spp ({samples:,} camera samples), median of {a.runs}")
-    rows = {}
+    rows, peer_runs = {}, []
+    if a.peers:
+        peer_runs.append(run_s1_peers(a))
     for label, scene in (("S1 whitted", load_scene("whitted")),
                          ("mesh icosphere6 (81,920 tris)", load_scene(mesh_scene(6)))):
         for threads in sorted({1, n_all}):
@@ -128,7 +153,9 @@ def main(argv: list[str]) -> int:
         if n_all > 1:
             print(f"{'':32s} scaling {n_all} threads / 1: "
                   f"{rows[(label, 1)] / rows[(label, n_all)]:.2f}x (target >= 1.8x)")
-    _peers(a, rows[("S1 whitted", n_all)], samples)
+    if a.peers:
+        peer_runs.append(run_s1_peers(a))
+    _peers(a, rows[("S1 whitted", n_all)], samples, peer_runs)
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"\npeak resident memory: {rss:.0f} MiB")
     if a.memory:

@@ -19,8 +19,10 @@ def dummy(dtype, device, n=1):
 
 def closed_mesh(faces: np.ndarray) -> bool:
     """Watertight: every edge is shared by exactly two faces."""
-    e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
-    _, counts = np.unique(e, axis=0, return_counts=True)
+    e = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]),
+                axis=1).astype(np.int64)
+    # one integer per edge: a 1-D unique is ~10x faster than unique(axis=0) on rows
+    _, counts = np.unique(e[:, 0] * (int(e.max(initial=0)) + 1) + e[:, 1], return_counts=True)
     return bool(len(counts)) and bool(np.all(counts == 2))
 
 

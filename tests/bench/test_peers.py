@@ -43,3 +43,19 @@ def test_raster_runs_llvmpipe_beside_ours(capsys):
     assert raster.main(["--meshes", "ico6", "--frames", "2", "--size", "64", "--peers"]) == 0
     out = capsys.readouterr().out
     assert " run " in out and "OpenGL llvmpipe (side by side): not available" not in out
+
+
+def test_s1_peers_print_this_runs_median_or_say_they_are_missing(capsys):
+    from types import SimpleNamespace
+
+    from spectral.bench import trace
+
+    a = SimpleNamespace(peers=True)
+    runs = [{"Mitsuba 3 llvm_ad_spectral": 0.4, "LuxCoreRender PATHCPU": None},
+            {"Mitsuba 3 llvm_ad_spectral": 0.6, "LuxCoreRender PATHCPU": None}]
+    trace._peers(a, 1.0, 512 * 512 * 16, runs)
+    out = capsys.readouterr().out
+    line = next(ln for ln in out.splitlines() if "Mitsuba 3 llvm_ad_spectral  " in ln
+                and "in this run" not in ln and "(0.40" in ln)
+    assert "0.50 s" in line and "ratio  0.50" in line
+    assert "LuxCoreRender PATHCPU (side by side): not available" in out

@@ -165,3 +165,16 @@ def test_unshare_vertices_gives_face_normals():
     u = M.unshare_vertices(s)
     n = M.vertex_normals(u.vertices, u.faces)
     np.testing.assert_allclose(n[u.faces[:, 0]], M.face_normals(s.vertices, s.faces), atol=1e-12)
+
+
+def test_closed_mesh_is_every_edge_shared_by_two_faces():
+    import trimesh
+
+    from spectral.device.meshes import closed_mesh
+
+    f = np.asarray(trimesh.creation.icosphere(2).faces)
+    assert closed_mesh(f)
+    assert not closed_mesh(f[:-1])                                # a hole
+    assert closed_mesh(np.concatenate([f, f + f.max() + 1]))      # two closed shells
+    assert not closed_mesh(np.concatenate([f, f[:1]]))            # an edge on three faces
+    assert not closed_mesh(np.zeros((0, 3), int))
