@@ -4,9 +4,20 @@
   CUDA device, so a kernel test written once runs on both.
 - ``--verify-fp``: build the kernels with ``wp.config.verify_fp`` (Warp checks every value a
   kernel writes for NaN and Inf), slower; the kernel cache keeps such builds apart.
+- The 4-wide BVHs of large meshes are cached in a folder of this session
+  (``SPECTRAL_CACHE``), not in the user's ``~/.cache/spectral``.
 """
 
 from __future__ import annotations
+
+import atexit
+import os
+import shutil
+import tempfile
+
+if "SPECTRAL_CACHE" not in os.environ:
+    os.environ["SPECTRAL_CACHE"] = tempfile.mkdtemp(prefix="spectral-test-cache-")
+    atexit.register(shutil.rmtree, os.environ["SPECTRAL_CACHE"], True)
 
 
 def pytest_addoption(parser):

@@ -10,19 +10,24 @@ collapsed into 4-wide nodes by opening, at each node, the child of largest surfa
 four remain (the collapse of Embree's BVH4 and of pbrt-v4's wide BVH discussions).
 
 :func:`build` returns plain numpy arrays (:class:`WideArrays`); :func:`cached` keeps one
-build per mesh (by the hash of its vertices and faces) for the life of the process.
+build per mesh (by the hash of its vertices and faces) for the life of the process, and
+large meshes' trees on disk (``$SPECTRAL_CACHE``, default ``~/.cache/spectral``), since the
+build runs in numpy at roughly 2 s per 100,000 triangles.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import os
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 LEAF = 4          # triangles per leaf block: the four lanes of a vec4
 BINS = 16         # SAH bins per axis
-MEDIAN_BELOW = 24  # nodes with fewer triangles split at the median (cheap, nearly as good)
+MEDIAN_BELOW = 48  # nodes with fewer triangles split at the median (cheap, nearly as good)
 
 
 @dataclass(frozen=True)
@@ -91,7 +96,38 @@ class _Binary:
         self.lo, self.hi, self.kids, self.leaf = [], [], [], []
         self.order: list[np.ndarray] = []
 
+    def _slot(self, lo=None, hi=None, leaf=None) -> int:
+        self.lo.append(lo)
+        self.hi.append(hi)
+        self.kids.append(None)
+        self.leaf.append(leaf)
+        return len(self.lo) - 1
+
+    def small(self, idx: np.ndarray) -> int:
+        """A node of fewer than MEDIAN_BELOW triangles: sorted once along its widest
+        centroid extent, cut into full blocks of four, a balanced tree over the blocks
+        (one sort instead of a partition per level)."""
+        c = self.cen[idx]
+        idx = idx[np.argsort(c[:, int(np.argmax(c.max(0) - c.min(0)))], kind="stable")]
+        chunks = [idx[i:i + LEAF] for i in range(0, len(idx), LEAF)]
+        bounds = [(self.tlo[ch].min(0), self.thi[ch].max(0)) for ch in chunks]
+
+        def tree(a: int, b: int) -> int:
+            if b - a == 1:
+                return self._slot(*bounds[a], leaf=chunks[a])
+            me = self._slot()
+            mid = a + (b - a + 1) // 2
+            left, right = tree(a, mid), tree(mid, b)
+            self.kids[me] = (left, right)
+            self.lo[me] = np.minimum(self.lo[left], self.lo[right])
+            self.hi[me] = np.maximum(self.hi[left], self.hi[right])
+            return me
+
+        return tree(0, len(chunks))
+
     def node(self, idx: np.ndarray) -> int:
+        if LEAF < len(idx) < MEDIAN_BELOW:
+            return self.small(idx)
         me = len(self.lo)
         self.lo.append(self.tlo[idx].min(0))
         self.hi.append(self.thi[idx].max(0))
@@ -120,19 +156,13 @@ def _collapse(bt: _Binary, V: np.ndarray, F: np.ndarray) -> WideArrays:
     """The 4-wide tree of a binary one: each wide node takes its binary node's children and
     opens the largest inner one until it has four."""
     area = _area(np.array(bt.lo), np.array(bt.hi))
-    boxes, children, tris, faces = [], [], [], []
+    boxes, children, faces = [], [], []
     depth = 0
 
     def leaf_block(b: int) -> int:
         idx = bt.leaf[b]
-        blk = np.zeros((9, LEAF))
         fc = np.full(LEAF, -1, np.int64)
-        p = V[F[idx]]  # (k, 3 vertices, 3 axes)
-        blk[0:3, :len(idx)] = p[:, 0].T
-        blk[3:6, :len(idx)] = p[:, 1].T
-        blk[6:9, :len(idx)] = p[:, 2].T
         fc[:len(idx)] = idx
-        tris.append(blk)
         faces.append(fc)
         return len(faces) - 1
 
@@ -167,10 +197,14 @@ def _collapse(bt: _Binary, V: np.ndarray, F: np.ndarray) -> WideArrays:
         children.append(np.array([-(leaf_block(0) + 1), 0, 0, 0]))
     else:
         wide(0, 1)
+    fc = np.array(faces, np.int64)
+    # the blocks' vertices in one gather: (block, vertex, axis, lane); an empty lane's
+    # triangle is three points at the origin, which no ray hits
+    p = np.where((fc >= 0)[:, :, None, None], V[F[np.maximum(fc, 0)]], 0.0)
+    tris = p.transpose(0, 2, 3, 1).reshape(-1, LEAF)
     return WideArrays(boxes=np.concatenate(boxes).astype(np.float32),
                       children=np.array(children, np.int32),
-                      tris=np.concatenate(tris).astype(np.float32),
-                      faces=np.array(faces, np.int32), depth=depth)
+                      tris=tris.astype(np.float32), faces=fc.astype(np.int32), depth=depth)
 
 
 def build(vertices: np.ndarray, faces: np.ndarray, max_depth: int | None = None) -> WideArrays:
@@ -192,13 +226,53 @@ def build(vertices: np.ndarray, faces: np.ndarray, max_depth: int | None = None)
 
 
 _CACHE: dict[str, WideArrays] = {}
+CACHE_ENV = "SPECTRAL_CACHE"   # the folder of built trees (default ~/.cache/spectral)
+DISK_FROM = 20_000             # meshes with at least this many triangles are kept on disk
+VERSION = 3                    # of the builder and the arrays' layout: part of the key
+
+
+def cache_dir() -> Path:
+    return Path(os.environ.get(CACHE_ENV) or Path.home() / ".cache" / "spectral") / "bvh"
+
+
+def _load(path: Path) -> WideArrays | None:
+    try:
+        with np.load(path) as z:
+            return WideArrays(boxes=z["boxes"], children=z["children"], tris=z["tris"],
+                              faces=z["faces"], depth=int(z["depth"]))
+    except (OSError, KeyError, ValueError):
+        return None  # absent, unreadable or from an interrupted write: build again
+
+
+def _store(path: Path, a: WideArrays) -> None:
+    """Write atomically (a temporary file renamed); a cache that cannot be written is
+    skipped, never an error of the render."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(tmp, "wb") as fh:
+            np.savez(fh, boxes=a.boxes, children=a.children, tris=a.tris, faces=a.faces,
+                     depth=a.depth)
+        os.replace(tmp, path)
+    except OSError:
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
 
 
 def cached(vertices: np.ndarray, faces: np.ndarray, max_depth: int | None = None) -> WideArrays:
-    """:func:`build`, once per mesh (vertices and faces hashed) in this process."""
+    """:func:`build`, once per mesh (vertices and faces hashed): kept for the life of the
+    process, and on disk under :func:`cache_dir` for meshes of ``DISK_FROM`` triangles or
+    more, whose builds take seconds."""
     v = np.ascontiguousarray(vertices, np.float32)
     f = np.ascontiguousarray(faces, np.int32)
-    key = hashlib.sha1(v.tobytes() + b"|" + f.tobytes()).hexdigest() + f"|{max_depth}"
-    if key not in _CACHE:
-        _CACHE[key] = build(v, f, max_depth)
-    return _CACHE[key]
+    key = hashlib.sha1(v.tobytes() + b"|" + f.tobytes()).hexdigest() + f"-d{max_depth}-v{VERSION}"
+    if key in _CACHE:
+        return _CACHE[key]
+    disk = cache_dir() / f"{key}.npz" if len(f.reshape(-1, 3)) >= DISK_FROM else None
+    tree = _load(disk) if disk is not None else None
+    if tree is None:
+        tree = build(v, f, max_depth)
+        if disk is not None:
+            _store(disk, tree)
+    _CACHE[key] = tree
+    return tree

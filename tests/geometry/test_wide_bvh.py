@@ -90,3 +90,30 @@ def test_a_tree_too_deep_for_the_stack_is_rebuilt_balanced():
     seen = []
     _walk(capped, 0, 1, seen, V, F)
     assert sorted(seen) == list(range(len(F)))
+
+
+def test_large_meshes_are_kept_on_disk_and_a_bad_file_is_rebuilt(tmp_path, monkeypatch):
+    monkeypatch.setenv(W.CACHE_ENV, str(tmp_path))
+    monkeypatch.setattr(W, "DISK_FROM", 10)
+    monkeypatch.setattr(W, "_CACHE", {})
+    V, F = _soup(200, seed=7)
+    first = W.cached(V, F)
+    files = list((tmp_path / "bvh").glob("*.npz"))
+    assert len(files) == 1 and not list((tmp_path / "bvh").glob(".*tmp"))
+    monkeypatch.setattr(W, "_CACHE", {})
+    again = W.cached(V, F)                      # from the file
+    for name in ("boxes", "children", "tris", "faces"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(first, name))
+    files[0].write_bytes(b"not a tree")         # an interrupted or foreign file
+    monkeypatch.setattr(W, "_CACHE", {})
+    np.testing.assert_array_equal(W.cached(V, F).faces, first.faces)
+
+
+def test_an_unwritable_cache_is_skipped(tmp_path, monkeypatch):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    monkeypatch.setenv(W.CACHE_ENV, str(blocker))   # a file where the folder should be
+    monkeypatch.setattr(W, "DISK_FROM", 10)
+    monkeypatch.setattr(W, "_CACHE", {})
+    V, F = _soup(50, seed=8)
+    assert W.cached(V, F).faces.size > 0
