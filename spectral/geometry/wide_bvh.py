@@ -3,16 +3,19 @@
 The tree the kernels of :mod:`kernels.wide_bvh` traverse: each node holds the boxes of up to
 four children as structure-of-arrays vectors (the low and high x of the four children in one
 ``vec4``, and so on), so one ray meets all four boxes in a handful of vector operations; each
-leaf is one block of up to four triangles stored the same way (vertex 0 and the two edges,
-per axis). It is built as a binary tree by binned surface-area heuristic (Wald 2007, 16 bins
-per axis; small nodes by a median split) with leaves of at most four triangles, then
-collapsed into 4-wide nodes by opening, at each node, the child of largest surface area until
-four remain (the collapse of Embree's BVH4 and of pbrt-v4's wide BVH discussions).
+leaf is one block of up to four triangles stored the same way (their three vertices, per
+axis). It is built as a binary tree by binned surface-area heuristic (Wald 2007: 16 bins on
+each axis; a side costs its blocks of four, so leaves come out full; a node of more than
+``SAMPLE`` triangles is binned on an even subsample of them), nodes under ``MEDIAN_BELOW``
+triangles sorted once and cut into blocks of four, then collapsed into 4-wide nodes by
+opening, at each node, the child of largest surface area until four remain (how Embree's
+BVH4 is collapsed from a binary tree).
 
 :func:`build` returns plain numpy arrays (:class:`WideArrays`); :func:`cached` keeps one
 build per mesh (by the hash of its vertices and faces) for the life of the process, and
 large meshes' trees on disk (``$SPECTRAL_CACHE``, default ``~/.cache/spectral``), since the
-build runs in numpy at roughly 2 s per 100,000 triangles.
+build runs in numpy: about 2 s for 82k triangles, 7 s for 328k, 26 s for 1.3M (Warp's
+own C++ builder takes 0.5 s for 1.3M, but its tree traces 1.25-1.44x slower).
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import os
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -27,7 +31,8 @@ import numpy as np
 
 LEAF = 4          # triangles per leaf block: the four lanes of a vec4
 BINS = 16         # SAH bins per axis
-MEDIAN_BELOW = 48  # nodes with fewer triangles split at the median (cheap, nearly as good)
+SAMPLE = 4096     # triangles a large node's SAH is estimated on
+MEDIAN_BELOW = 24  # nodes with fewer triangles split at the median (cheap, nearly as good)
 
 
 @dataclass(frozen=True)
@@ -57,34 +62,45 @@ def _area(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return e[..., 0] * e[..., 1] + e[..., 1] * e[..., 2] + e[..., 2] * e[..., 0]
 
 
+def _bins(c: np.ndarray, c0: float, ext: float) -> np.ndarray:
+    return np.minimum(((c - c0) / ext * BINS).astype(np.int64), BINS - 1)
+
+
 def _sah_split(cen: np.ndarray, lo: np.ndarray, hi: np.ndarray):
-    """The best binned-SAH split of one node's triangles: (axis, mask of the left side) or
-    None when every centroid coincides."""
-    cmin, cmax = cen.min(0), cen.max(0)
-    ext = cmax - cmin
-    best = (np.inf, None)
-    for axis in np.flatnonzero(ext > 0):
-        b = np.minimum(((cen[:, axis] - cmin[axis]) / ext[axis] * BINS).astype(np.int64),
-                       BINS - 1)
-        count = np.bincount(b, minlength=BINS)
-        blo = np.full((BINS, 3), np.inf)
-        bhi = np.full((BINS, 3), -np.inf)
-        np.minimum.at(blo, b, lo)
-        np.maximum.at(bhi, b, hi)
-        # sweeps from the left and from the right: the boxes and counts of each prefix
-        llo, lhi = np.minimum.accumulate(blo), np.maximum.accumulate(bhi)
-        rlo = np.minimum.accumulate(blo[::-1])[::-1]
-        rhi = np.maximum.accumulate(bhi[::-1])[::-1]
-        nl = np.cumsum(count)[:-1]
-        nr = len(cen) - nl
-        # a side costs its blocks of four, not its triangles (leaves are tested four at once)
-        bl, br = -(-nl // LEAF), -(-nr // LEAF)
-        cost = _area(llo[:-1], lhi[:-1]) * bl + _area(rlo[1:], rhi[1:]) * br
-        cost = np.where((nl > 0) & (nr > 0), cost, np.inf)
-        k = int(np.argmin(cost))
-        if cost[k] < best[0]:
-            best = (cost[k], (axis, b <= k))
-    return best[1]
+    """The best binned-SAH split of a set of triangles: (axis, the bins' origin and extent
+    along it, the last bin of the left side), or None when every centroid coincides. The
+    three axes are binned together (one scatter for all of them: for the many small nodes
+    the calls, not the arithmetic, are the cost)."""
+    n = len(cen)
+    cmin = cen.min(0)
+    ext = cen.max(0) - cmin
+    if not np.any(ext > 0):
+        return None
+    b = np.minimum(((cen - cmin) / np.where(ext > 0, ext, 1.0) * BINS).astype(np.int64),
+                   BINS - 1)
+    key = (b + BINS * np.arange(3)).ravel()           # (triangle, axis) → axis·BINS + bin
+    count = np.bincount(key, minlength=3 * BINS).reshape(3, BINS)
+    # per bin the minimum of lo and of −hi, by sorting the keys and reducing each run
+    # (ufunc.at scatters element by element: several times slower)
+    order = np.argsort(key, kind="stable")
+    used, first = np.unique(key[order], return_index=True)
+    box = np.full((3 * BINS, 6), np.inf)
+    vals = np.repeat(np.concatenate([lo, -hi], 1), 3, axis=0)[order]
+    box[used] = np.minimum.reduceat(vals, first, axis=0)
+    box = box.reshape(3, BINS, 6)
+    # sweeps from the left and from the right: the boxes and counts of each prefix
+    left = np.minimum.accumulate(box, axis=1)[:, :-1]
+    right = np.minimum.accumulate(box[:, ::-1], axis=1)[:, ::-1][:, 1:]
+    nl = np.cumsum(count, axis=1)[:, :-1]
+    nr = n - nl
+    # a side costs its blocks of four, not its triangles (leaves are tested four at once)
+    cost = (_area(left[..., :3], -left[..., 3:]) * -(-nl // LEAF)
+            + _area(right[..., :3], -right[..., 3:]) * -(-nr // LEAF))
+    cost = np.where((nl > 0) & (nr > 0) & (ext > 0)[:, None], cost, np.inf)
+    axis, k = np.unravel_index(int(np.argmin(cost)), cost.shape)
+    if not np.isfinite(cost[axis, k]):
+        return None
+    return int(axis), cmin[axis], ext[axis], int(k)
 
 
 class _Binary:
@@ -136,18 +152,24 @@ class _Binary:
         if len(idx) <= LEAF:
             self.leaf[me] = idx
             return me
-        split = None
+        left = None
         if self.sah and len(idx) >= MEDIAN_BELOW:
-            split = _sah_split(self.cen[idx], self.tlo[idx], self.thi[idx])
-        if split is None:  # median along the widest centroid extent
+            # a large node's split is chosen on an even subsample of its triangles (the
+            # cost estimate needs no more) and applied to all of them
+            sample = idx[::max(1, len(idx) // SAMPLE)]
+            split = _sah_split(self.cen[sample], self.tlo[sample], self.thi[sample])
+            if split is not None:
+                axis, c0, ext, k = split
+                on_left = _bins(self.cen[idx, axis], c0, ext) <= k
+                if on_left.any() and not on_left.all():
+                    left, right = idx[on_left], idx[~on_left]
+        if left is None:  # median along the widest centroid extent
             c = self.cen[idx]
             axis = int(np.argmax(c.max(0) - c.min(0)))
             # at a multiple of four, so that the leaves below come out full
             half = min(max(LEAF * round(len(idx) / (2 * LEAF)), 1), len(idx) - 1)
             part = np.argpartition(c[:, axis], half)
             left, right = idx[part[:half]], idx[part[half:]]
-        else:
-            left, right = idx[split[1]], idx[~split[1]]
         self.kids[me] = (self.node(left), self.node(right))
         return me
 
@@ -228,7 +250,8 @@ def build(vertices: np.ndarray, faces: np.ndarray, max_depth: int | None = None)
 _CACHE: dict[str, WideArrays] = {}
 CACHE_ENV = "SPECTRAL_CACHE"   # the folder of built trees (default ~/.cache/spectral)
 DISK_FROM = 20_000             # meshes with at least this many triangles are kept on disk
-VERSION = 3                    # of the builder and the arrays' layout: part of the key
+SAY_FROM = 200_000             # builds this large say so on a terminal
+VERSION = 7                    # of the builder and the arrays' layout: part of the key
 
 
 def cache_dir() -> Path:
@@ -271,6 +294,11 @@ def cached(vertices: np.ndarray, faces: np.ndarray, max_depth: int | None = None
     disk = cache_dir() / f"{key}.npz" if len(f.reshape(-1, 3)) >= DISK_FROM else None
     tree = _load(disk) if disk is not None else None
     if tree is None:
+        n = len(f.reshape(-1, 3))
+        if n >= SAY_FROM and sys.stderr.isatty():  # a pause of seconds deserves a word
+            print(f"spectral: building the 4-wide BVH of {n:,} triangles (about "
+                  f"{max(1, round(n * 2e-5))} s; once, then kept in {cache_dir()})",
+                  file=sys.stderr, flush=True)
         tree = build(v, f, max_depth)
         if disk is not None:
             _store(disk, tree)
