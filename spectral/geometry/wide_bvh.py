@@ -14,7 +14,7 @@ BVH4 is collapsed from a binary tree).
 :func:`build` returns plain numpy arrays (:class:`WideArrays`); :func:`cached` keeps one
 build per mesh (by the hash of its vertices and faces) for the life of the process, and
 large meshes' trees on disk (``$SPECTRAL_CACHE``, default ``~/.cache/spectral``), since the
-build runs in numpy: about 2 s for 82k triangles, 7 s for 328k, 26 s for 1.3M (Warp's
+build runs in numpy: about 1.5 s for 82k triangles, 6 s for 328k, 25 s for 1.3M (Warp's
 own C++ builder takes 0.5 s for 1.3M, but its tree traces 1.25-1.44x slower).
 """
 
@@ -126,7 +126,10 @@ class _Binary:
         c = self.cen[idx]
         idx = idx[np.argsort(c[:, int(np.argmax(c.max(0) - c.min(0)))], kind="stable")]
         chunks = [idx[i:i + LEAF] for i in range(0, len(idx), LEAF)]
-        bounds = [(self.tlo[ch].min(0), self.thi[ch].max(0)) for ch in chunks]
+        # every chunk's box in one reduction: the last chunk padded with a repeat of its
+        # last triangle, which changes no minimum or maximum
+        pad = np.concatenate([idx, np.repeat(idx[-1:], -len(idx) % LEAF)]).reshape(-1, LEAF)
+        bounds = list(zip(self.tlo[pad].min(1), self.thi[pad].max(1)))
 
         def tree(a: int, b: int) -> int:
             if b - a == 1:
