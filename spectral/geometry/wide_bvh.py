@@ -14,7 +14,7 @@ BVH4 is collapsed from a binary tree).
 :func:`build` returns plain numpy arrays (:class:`WideArrays`); :func:`cached` keeps one
 build per mesh (by the hash of its vertices and faces) for the life of the process, and
 large meshes' trees on disk (``$SPECTRAL_CACHE``, default ``~/.cache/spectral``), since the
-build runs in numpy: about 1.5 s for 82k triangles, 6 s for 328k, 25 s for 1.3M (Warp's
+build runs in numpy: about 1.4 s for 82k triangles, 5 s for 328k, 24 s for 1.3M (Warp's
 own C++ builder takes 0.5 s for 1.3M, but its tree traces 1.25-1.44x slower).
 """
 
@@ -80,14 +80,13 @@ def _sah_split(cen: np.ndarray, lo: np.ndarray, hi: np.ndarray):
                    BINS - 1)
     key = (b + BINS * np.arange(3)).ravel()           # (triangle, axis) → axis·BINS + bin
     count = np.bincount(key, minlength=3 * BINS).reshape(3, BINS)
-    # per bin the minimum of lo and of −hi, by sorting the keys and reducing each run
-    # (ufunc.at scatters element by element: several times slower)
-    order = np.argsort(key, kind="stable")
-    used, first = np.unique(key[order], return_index=True)
-    box = np.full((3 * BINS, 6), np.inf)
-    vals = np.repeat(np.concatenate([lo, -hi], 1), 3, axis=0)[order]
-    box[used] = np.minimum.reduceat(vals, first, axis=0)
-    box = box.reshape(3, BINS, 6)
+    # per bin the minimum of lo and of −hi, one column at a time (numpy's ufunc.at is fast
+    # on one-dimensional operands only)
+    vals = np.repeat(np.concatenate([lo, -hi], 1), 3, axis=0)
+    box = np.full((6, 3 * BINS), np.inf)
+    for j in range(6):
+        np.minimum.at(box[j], key, vals[:, j])
+    box = box.T.reshape(3, BINS, 6)
     # sweeps from the left and from the right: the boxes and counts of each prefix
     left = np.minimum.accumulate(box, axis=1)[:, :-1]
     right = np.minimum.accumulate(box[:, ::-1], axis=1)[:, ::-1][:, 1:]
@@ -254,7 +253,7 @@ _CACHE: dict[str, WideArrays] = {}
 CACHE_ENV = "SPECTRAL_CACHE"   # the folder of built trees (default ~/.cache/spectral)
 DISK_FROM = 20_000             # meshes with at least this many triangles are kept on disk
 SAY_FROM = 200_000             # builds this large say so on a terminal
-VERSION = 7                    # of the builder and the arrays' layout: part of the key
+VERSION = 8                    # of the builder and the arrays' layout: part of the key
 
 
 def cache_dir() -> Path:
