@@ -1,4 +1,5 @@
-"""Triangle meshes on the device: every mesh of a scene merged into one ``wp.Mesh`` (one BVH),
+"""Triangle meshes on the device: every mesh of a scene merged into one triangle set, with two
+ray structures over it (the 4-wide BVH of :mod:`spectral.geometry.wide_bvh` and a ``wp.Mesh``),
 with a material and flags per face (:data:`kernels.codes.FACE_SMOOTH`, ``FACE_CLOSED``)."""
 
 from __future__ import annotations

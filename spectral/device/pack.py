@@ -3,8 +3,8 @@
 Every host → device conversion happens here, once per render: spectra become rows of one
 table on the 360–830 nm grid (:mod:`spectral.device.tables`), materials, shapes
 (:mod:`spectral.geometry.shapes`) and lights become arrays of structs, meshes merge into one
-``wp.Mesh`` (:mod:`spectral.device.meshes`). The scene is data, never kernel source, so a new
-scene does not recompile anything.
+triangle set with its BVHs (:mod:`spectral.device.meshes`). The scene is data, never kernel
+source, so a new scene does not recompile anything.
 
 This module, ``tables`` and ``meshes`` are also built in float64 by the optics bench (one
 type substitution of their source, :mod:`spectral.optics_bench.float64`): Warp values are

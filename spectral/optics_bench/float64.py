@@ -9,7 +9,7 @@ packer's modules get the same treatment for their vector constructors and ``dtyp
 so the scene's coefficients (Sellmeier B, C; radii; rotations) reach the kernel unrounded.
 Imports between the twinned modules are redirected to the twins. The generated modules are
 written under Warp's kernel cache and imported as ``_spectral_f64.*``; Warp compiles them
-once, like any module. Triangle meshes stay float32 in Warp's BVH.
+once, like any module. Triangle meshes stay float32 in their BVHs.
 
 Warp generic functions (``typing.Any`` arguments) were the other candidate. They do not reach
 structs (``SceneK``, ``ShapeK``, ``Hit`` have one concrete type each), and float literals in

@@ -14,7 +14,8 @@ twin of the same source files (:mod:`spectral.optics_bench.float64`). In both, a
 a surface starts just past the error bound of its hit point (:func:`kernels.scene_query.
 spawn_point`), which scales with the shape, not with the scene's units: millimetre optics in
 a scene written in metres trace as accurately as the same optics in millimetres. Triangle
-meshes are float32 in Warp's BVH; the float64 path does not take meshes.
+meshes are float32 in their BVHs (the 4-wide one or Warp's); the float64 path does not take
+meshes.
 
 References
 ----------
