@@ -6,8 +6,9 @@ axis by the sign of the direction, which also rejects the empty slots: lo = +inf
 The entered children are pushed without branches (a random ray's outcomes are unpredictable)
 with the nearest on top, each with its entry distance, and a popped node farther than the
 closest hit so far is skipped. A leaf is one block of four triangles tested together, in
-vector lanes, by the watertight test of Woop, Benthin and Wald (2013). The arrays are float32 whatever the working precision
-(the float64 twin keeps ``wp.vec4f``), like Warp's own BVH.
+vector lanes, by the watertight test of Woop, Benthin and Wald (2013). The arrays are
+float32 whatever the working precision (the float64 twin keeps ``wp.vec4f``), like Warp's
+own BVH.
 """
 
 import warp as wp
