@@ -19,7 +19,26 @@ def test_rays_runs_embree_beside_ours(capsys):
 def test_a_missing_peer_is_said_not_failed(tmp_path, capsys):
     assert rays.main(["--rays", "2000", "--runs", "1", "--subdivisions", "2", "--peers",
                       "--peers-dir", str(tmp_path)]) == 0
-    assert "Embree 4 (side by side): not available" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "Embree 4 (side by side): not available" in out
+    # both mesh structures, on random and on camera rays, agreeing on every ray
+    for rays_kind in ("random rays", "camera rays"):
+        assert rays_kind in out
+    assert out.count("agree on 100.0000 % of the rays") == 2
+    assert out.count("4-wide / wp.mesh_query_ray") == 4
+
+
+def test_missing_raster_and_s1_peers_are_said_not_failed(tmp_path, capsys):
+    from types import SimpleNamespace
+
+    from spectral.bench import raster, trace
+
+    assert raster.main(["--meshes", "ico6", "--frames", "1", "--size", "32", "--peers",
+                        "--peers-dir", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "OpenGL llvmpipe (side by side): not available" in out
+    a = SimpleNamespace(size=32, spp=1, peers_dir=str(tmp_path))
+    assert trace.run_s1_peers(a) == {name: None for name, *_ in trace.S1_PEERS}
 
 
 HAVE_GL = (Path.home() / ".venvs" / "peer-gl" / "bin" / "python").exists()
