@@ -7,7 +7,8 @@ coherent rays, a pinhole camera's at distance 3 (one ray per pixel of a square i
 sphere filling ~60 % of it). Both mesh structures the tracer has answer them, interleaved
 run by run: the 4-wide BVH (:mod:`kernels.wide_bvh`, the renderer's default) and Warp's
 ``wp.mesh_query_ray``, in one launch and in one launch per thread over equal shares of the
-rays. Prints rays per second beside the peers (Embree 4 in the same run with ``--peers``).
+rays. Prints rays per second beside the peers (Embree 4 in the same run with ``--peers``,
+once before ours and once after).
 """
 
 from __future__ import annotations
@@ -128,13 +129,15 @@ def main(argv: list[str]) -> int:
     n_all = default_threads()
     print(f"machine: {os.cpu_count()} cores; {len(mesh.faces):,} triangles, {a.rays:,} rays "
           f"per set, median of {a.runs} interleaved runs")
+    peer_runs = [run_embree(a)] if a.peers else []
     rates = _measure(a, "random", *_rays(a.rays), mesh, n_all)
     _measure(a, "camera", *_camera_rays(a.rays), mesh, n_all)
     # the peers against our faster structure, at their thread counts, on random rays
     one, many = (max(rates[(k, n)] for k in ("4-wide BVH", "wp.mesh_query_ray"))
                  for n in (1, n_all))
     if a.peers:
-        _embree(a, one, many)
+        peer_runs.append(run_embree(a))
+        _embree(peer_runs, one, many)
     _quoted(one, many)
     return 0
 
@@ -148,19 +151,34 @@ def _quoted(one: float, many: float) -> None:
         record.quoted_figure("rays", name, mrays_per_s=v)
 
 
-def _embree(a, one: float, many: float) -> None:
-    """Embree 4 (embreex) on the same mesh and the same kind of rays, in this run."""
+def run_embree(a) -> dict | None:
+    """One run of Embree 4 (embreex) on the same mesh and the same kind of rays: its
+    median seconds and rays per second by thread count, or None where it is missing."""
     before = record.load()
     rec = run_peer("bench_rays.py", [str(a.rays), str(a.subdivisions)], "~/.venvs/peer-ray",
                    folder=a.peers_dir)
     if rec is None:
+        return None
+    out = {}
+    for key, threads in (("embreex_1thread", 1), ("embreex_2threads", 2)):
+        m = rec[key]
+        out[threads] = m["Mrays_per_s"]
+        record.measured("rays", "Embree 4 (embreex)", threads, m["median_s"], before,
+                        mrays_per_s=m["Mrays_per_s"])
+    return out
+
+
+def _embree(runs: list, one: float, many: float) -> None:
+    """Embree's rates from its runs before and after ours (their median) beside ours."""
+    runs = [r for r in runs if r]
+    if not runs:
         print("Embree 4 (side by side): not available (python3 -m venv ~/.venvs/peer-ray && "
               "~/.venvs/peer-ray/bin/pip install embreex trimesh warp-lang numpy)")
         return
-    for key, threads in (("embreex_1thread", 1), ("embreex_2threads", 2)):
-        m = rec[key]
+    for threads in (1, 2):
+        got = [r[threads] for r in runs]
+        rate = float(np.median(got))
         ours = one if threads == 1 else many
-        print(f"Embree 4 (embreex), {threads} thread(s), this run: {m['Mrays_per_s']:5.2f} M "
-              f"rays/s   ours/peer {ours / m['Mrays_per_s']:4.2f}")
-        record.measured("rays", "Embree 4 (embreex)", threads, m["median_s"], before,
-                        mrays_per_s=m["Mrays_per_s"])
+        print(f"Embree 4 (embreex), {threads} thread(s), this run: {rate:5.2f} M rays/s "
+              f"({', '.join(f'{g:.2f}' for g in got)}: before and after ours)   "
+              f"ours/peer {ours / rate:4.2f}")
