@@ -38,6 +38,12 @@ def peers_dir(option: str | None = None) -> Path | None:
     return p if p.is_dir() else None
 
 
+def not_available(name: str, venv: str, packages: str) -> str:
+    """The line a benchmark prints for a peer it could not run, with how to install it."""
+    return (f"{name} (side by side): not available (python3 -m venv {venv} && "
+            f"{venv}/bin/pip install {packages})")
+
+
 def _peer_stdout(script: str, args: list[str], venv: str, env: dict | None,
                  folder: str | None) -> list[str] | None:
     where = peers_dir(folder)

@@ -23,6 +23,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from spectral.bench import record
+from spectral.bench.peers import not_available, run_peer_rows
 from spectral.geometry import meshes as M
 from spectral.raster import Rasterizer, RasterLight, RasterMaterial, geometry_from_meshes, raster
 from spectral.render.output import write_text
@@ -131,7 +132,6 @@ PEER_MESH = {"ico6": "ico6_82k", "ico8": "ico8_1.3M"}
 
 def run_llvmpipe(a) -> list[dict] | None:
     """The peer's rows (mesh, mode, fps) from one run of its benchmark, or None."""
-    from spectral.bench.peers import run_peer_rows
 
     before = record.load()
     rows = run_peer_rows("mgl_anchor.py", ["bench", "--frames", str(a.frames or 15)],
@@ -209,9 +209,8 @@ def main(argv: list[str] | None = None) -> int:
         peer_runs.append(run_llvmpipe(a))
         peer_runs = [r for r in peer_runs if r]
         if not peer_runs:
-            print("OpenGL llvmpipe (side by side): not available (python3 -m venv "
-                  "~/.venvs/peer-gl && ~/.venvs/peer-gl/bin/pip install moderngl trimesh "
-                  "imageio numpy scipy)")
+            print(not_available("OpenGL llvmpipe", "~/.venvs/peer-gl",
+                                "moderngl trimesh imageio numpy scipy"))
     _print_table(rows, a.size, peer_runs)
     if len(threads_list) > 1:
         _print_scaling(rows, a.names, all_threads)

@@ -21,7 +21,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from spectral.bench import record
-from spectral.bench.peers import quoted, run_peer
+from spectral.bench.peers import not_available, quoted, run_peer
 from spectral.device import default_threads
 
 
@@ -59,8 +59,9 @@ def _parse(argv):
     return p.parse_args(argv)
 
 
-def _launchers(mesh, o, d, n_all):
-    """(structure name → (one launch, per-thread launches, the hit distances))."""
+def _structures(mesh) -> dict:
+    """Both mesh structures of the mesh, built once: name → (kernel, handle, what to keep),
+    and the 4-wide build's seconds."""
     from spectral.device.meshes import wide_bvh_struct
     from spectral.device.runtime import wp
     from kernels.probes import probe_mesh_rays, probe_wide_closest
@@ -72,10 +73,17 @@ def _launchers(mesh, o, d, n_all):
     t0 = time.perf_counter()
     bvh = wide_bvh_struct(V, F, "cpu")
     build = time.perf_counter() - t0
+    return {"4-wide BVH": (probe_wide_closest, bvh, None),
+            "wp.mesh_query_ray": (probe_mesh_rays, wm.id, (pts, idx, wm))}, build
+
+
+def _launchers(structures: dict, o, d, n_all):
+    """(structure name → (one launch, per-thread launches, the hit distances))."""
+    from spectral.device.runtime import wp
+
     parts = np.array_split(np.arange(len(o)), n_all)
     out = {}
-    for name, kernel, handle in (("4-wide BVH", probe_wide_closest, bvh),
-                                 ("wp.mesh_query_ray", probe_mesh_rays, wm.id)):
+    for name, (kernel, handle, _) in structures.items():
         bufs = [(wp.array(o[s], dtype=wp.vec3), wp.array(d[s], dtype=wp.vec3),
                  wp.zeros(len(s), dtype=float)) for s in parts]
         whole = (wp.array(o, dtype=wp.vec3), wp.array(d, dtype=wp.vec3),
@@ -86,12 +94,12 @@ def _launchers(mesh, o, d, n_all):
 
         launch(whole)  # compile/load outside the timing
         out[name] = (lambda w=whole, f=launch: f(w), bufs, launch, whole[2])
-    return out, build, (pts, idx, wm, bvh)
+    return out
 
 
-def _measure(a, label, o, d, mesh, n_all):
+def _measure(a, label, o, d, structures, n_all):
     """Interleaved runs of both structures on one ray set; their rays per second."""
-    runs, build, _keep = _launchers(mesh, o, d, n_all)
+    runs = _launchers(structures, o, d, n_all)
     times = {(k, n): [] for k in runs for n in (1, n_all)}
     before = record.load()
     with ThreadPoolExecutor(n_all) as pool:
@@ -107,8 +115,7 @@ def _measure(a, label, o, d, mesh, n_all):
     agree = float(np.mean((hits["4-wide BVH"] > 0) == (hits["wp.mesh_query_ray"] > 0)))
     rates = {}
     print(f"{label} rays ({100 * float((hits['4-wide BVH'] > 0).mean()):.0f} % hit; the two "
-          f"structures agree on {100 * agree:.4f} % of the rays; 4-wide build "
-          f"{f'{build:.2f} s' if build > 0.01 else 'cached'}):")
+          f"structures agree on {100 * agree:.4f} % of the rays):")
     for (k, n), ts in times.items():
         r = len(o) / float(np.median(ts)) / 1e6
         rates[(k, n)] = r
@@ -129,9 +136,11 @@ def main(argv: list[str]) -> int:
     n_all = default_threads()
     print(f"machine: {os.cpu_count()} cores; {len(mesh.faces):,} triangles, {a.rays:,} rays "
           f"per set, median of {a.runs} interleaved runs")
+    structures, build = _structures(mesh)
+    print(f"4-wide BVH: {f'built in {build:.2f} s' if build > 0.01 else 'from the cache'}")
     peer_runs = [run_embree(a)] if a.peers else []
-    rates = _measure(a, "random", *_rays(a.rays), mesh, n_all)
-    _measure(a, "camera", *_camera_rays(a.rays), mesh, n_all)
+    rates = _measure(a, "random", *_rays(a.rays), structures, n_all)
+    _measure(a, "camera", *_camera_rays(a.rays), structures, n_all)
     # the peers against our faster structure, at their thread counts, on random rays
     one, many = (max(rates[(k, n)] for k in ("4-wide BVH", "wp.mesh_query_ray"))
                  for n in (1, n_all))
@@ -172,8 +181,7 @@ def _embree(runs: list, one: float, many: float) -> None:
     """Embree's rates from its runs before and after ours (their median) beside ours."""
     runs = [r for r in runs if r]
     if not runs:
-        print("Embree 4 (side by side): not available (python3 -m venv ~/.venvs/peer-ray && "
-              "~/.venvs/peer-ray/bin/pip install embreex trimesh warp-lang numpy)")
+        print(not_available("Embree 4", "~/.venvs/peer-ray", "embreex trimesh warp-lang numpy"))
         return
     for threads in (1, 2):
         got = [r[threads] for r in runs]

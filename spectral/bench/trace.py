@@ -22,7 +22,7 @@ import time
 from pathlib import Path
 
 from spectral.bench import record
-from spectral.bench.peers import quoted, run_peer
+from spectral.bench.peers import not_available, quoted, run_peer
 from spectral.device import default_threads
 from spectral.render import render
 from spectral.scene import load_scene, read_scene_data
@@ -109,8 +109,7 @@ def _peers(a, ours: float, samples: int, runs: list[dict]) -> None:
     for name, _, _, venv, pkgs in S1_PEERS:
         got = [r[name] for r in runs if r.get(name) is not None]
         if not got:
-            print(f"  {name} (side by side): not available (python3 -m venv {venv} && "
-                  f"{venv}/bin/pip install {pkgs})")
+            print("  " + not_available(name, venv, pkgs))
             continue
         sec = statistics.median(got)
         print(f"  {name:30s} {sec:6.2f} s   ratio {sec / ours:5.2f}   "

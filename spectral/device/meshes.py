@@ -1,6 +1,6 @@
-"""Triangle meshes on the device: every mesh of a scene merged into one triangle set, with two
-ray structures over it (the 4-wide BVH of :mod:`spectral.geometry.wide_bvh` and a ``wp.Mesh``),
-with a material and flags per face (:data:`kernels.codes.FACE_SMOOTH`, ``FACE_CLOSED``)."""
+"""Triangle meshes on the device: every mesh of a scene merged into one triangle set with the
+ray structure the scene names (the 4-wide BVH of :mod:`spectral.geometry.wide_bvh`, or a
+``wp.Mesh``), with a material and flags per face (:data:`kernels.codes.FACE_SMOOTH`, ``FACE_CLOSED``)."""
 
 from __future__ import annotations
 
@@ -78,12 +78,15 @@ def pack_meshes(pk, sc, device: str, keep: list) -> int:
     F = np.concatenate(faces).astype(np.int32).reshape(-1)
     points = wp.array(V, dtype=wp.vec3, device=device)
     idx = wp.array(F, dtype=int, device=device)
-    mesh = wp.Mesh(points=points, indices=idx)
-    keep += [points, idx, mesh]
-    sc.has_mesh, sc.mesh = 1, mesh.id
-    sc.mesh_bvh = C.MESH_BVHS[pk.model.render.mesh_bvh]
-    sc.bvh = wide_bvh_struct(V, F, device)
-    keep.append(sc.bvh)
+    keep += [points, idx]
+    # only the structure the scene asks for is built: the other is never queried
+    sc.has_mesh, sc.mesh_bvh = 1, C.MESH_BVHS[pk.model.render.mesh_bvh]
+    if sc.mesh_bvh == C.MESH_BVH_WIDE:
+        sc.mesh, sc.bvh = wp.uint64(0), wide_bvh_struct(V, F, device)
+    else:
+        mesh = wp.Mesh(points=points, indices=idx)
+        keep.append(mesh)
+        sc.mesh, sc.bvh = mesh.id, wide_bvh_struct(None, None, device)
     sc.mesh_vn = wp.array(np.concatenate(normals).astype(np.float32), dtype=wp.vec3,
                           device=device)
     sc.mesh_uv = wp.array(np.concatenate(uvs).astype(np.float32), dtype=wp.vec2, device=device)

@@ -62,7 +62,8 @@ def _area(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return e[..., 0] * e[..., 1] + e[..., 1] * e[..., 2] + e[..., 2] * e[..., 0]
 
 
-def _bins(c: np.ndarray, c0: float, ext: float) -> np.ndarray:
+def _bins(c: np.ndarray, c0, ext) -> np.ndarray:
+    """The SAH bin of each centroid coordinate (per axis where given per axis)."""
     return np.minimum(((c - c0) / ext * BINS).astype(np.int64), BINS - 1)
 
 
@@ -76,8 +77,7 @@ def _sah_split(cen: np.ndarray, lo: np.ndarray, hi: np.ndarray):
     ext = cen.max(0) - cmin
     if not np.any(ext > 0):
         return None
-    b = np.minimum(((cen - cmin) / np.where(ext > 0, ext, 1.0) * BINS).astype(np.int64),
-                   BINS - 1)
+    b = _bins(cen, cmin, np.where(ext > 0, ext, 1.0))   # (triangle, axis)
     key = (b + BINS * np.arange(3)).ravel()           # (triangle, axis) → axis·BINS + bin
     count = np.bincount(key, minlength=3 * BINS).reshape(3, BINS)
     # per bin the minimum of lo and of −hi, one column at a time (numpy's ufunc.at is fast
@@ -109,7 +109,6 @@ class _Binary:
         self.tlo, self.thi, self.sah = lo, hi, sah
         self.cen = 0.5 * (lo + hi)
         self.lo, self.hi, self.kids, self.leaf = [], [], [], []
-        self.order: list[np.ndarray] = []
 
     def _slot(self, lo=None, hi=None, leaf=None) -> int:
         self.lo.append(lo)
@@ -146,11 +145,7 @@ class _Binary:
     def node(self, idx: np.ndarray) -> int:
         if LEAF < len(idx) < MEDIAN_BELOW:
             return self.small(idx)
-        me = len(self.lo)
-        self.lo.append(self.tlo[idx].min(0))
-        self.hi.append(self.thi[idx].max(0))
-        self.kids.append(None)
-        self.leaf.append(None)
+        me = self._slot(self.tlo[idx].min(0), self.thi[idx].max(0))
         if len(idx) <= LEAF:
             self.leaf[me] = idx
             return me
@@ -174,6 +169,13 @@ class _Binary:
             left, right = idx[part[:half]], idx[part[half:]]
         self.kids[me] = (self.node(left), self.node(right))
         return me
+
+
+def _empty_box() -> np.ndarray:
+    """A node's four child boxes, all empty (lo = +inf, hi = −inf: no ray enters)."""
+    box = np.empty((6, 4))
+    box[0::2], box[1::2] = np.inf, -np.inf
+    return box
 
 
 def _collapse(bt: _Binary, V: np.ndarray, F: np.ndarray) -> WideArrays:
@@ -204,8 +206,7 @@ def _collapse(bt: _Binary, V: np.ndarray, F: np.ndarray) -> WideArrays:
             s = max(inner, key=lambda k: area[k])
             slots.remove(s)
             slots += list(bt.kids[s])
-        box = np.empty((6, 4))
-        box[0::2], box[1::2] = np.inf, -np.inf
+        box = _empty_box()
         kid = np.zeros(4, np.int64)
         for j, s in enumerate(slots):
             box[0::2, j], box[1::2, j] = bt.lo[s], bt.hi[s]
@@ -214,8 +215,7 @@ def _collapse(bt: _Binary, V: np.ndarray, F: np.ndarray) -> WideArrays:
         return me
 
     if bt.kids[0] is None:  # a mesh of at most four triangles: one node, one leaf
-        box = np.empty((6, 4))
-        box[0::2], box[1::2] = np.inf, -np.inf
+        box = _empty_box()
         box[0::2, 0], box[1::2, 0] = bt.lo[0], bt.hi[0]
         boxes.append(box)
         children.append(np.array([-(leaf_block(0) + 1), 0, 0, 0]))
@@ -293,10 +293,10 @@ def cached(vertices: np.ndarray, faces: np.ndarray, max_depth: int | None = None
     key = hashlib.sha1(v.tobytes() + b"|" + f.tobytes()).hexdigest() + f"-d{max_depth}-v{VERSION}"
     if key in _CACHE:
         return _CACHE[key]
-    disk = cache_dir() / f"{key}.npz" if len(f.reshape(-1, 3)) >= DISK_FROM else None
+    n = len(f.reshape(-1, 3))
+    disk = cache_dir() / f"{key}.npz" if n >= DISK_FROM else None
     tree = _load(disk) if disk is not None else None
     if tree is None:
-        n = len(f.reshape(-1, 3))
         if n >= SAY_FROM and sys.stderr.isatty():  # a pause of seconds deserves a word
             print(f"spectral: building the 4-wide BVH of {n:,} triangles (about "
                   f"{max(1, round(n * 2e-5))} s; once, then kept in {cache_dir()})",
