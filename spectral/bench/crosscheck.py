@@ -6,8 +6,9 @@ grey box, a glass ball over a floor), each rendered by our ``path`` and by Mitsu
 the same run. Printed per scene: the mean-Y ratio, the 8×8-block error between the two
 renderers, and next to it the block error the seed-to-seed noise of each renderer alone
 predicts; they agree when the ratio is within 1% and the block error within twice what
-the noise predicts. ``--speed`` times both at 16 spp, physically based (``path``), medians of ``--runs``: on
-S1 (the Whitted scene) and on the mesh scene of ``spectral bench trace`` (S1 with its glass
+the noise predicts. ``--speed`` times both at 16 spp, physically based (``path``), medians
+of ``--runs`` (Mitsuba's timed before ours and again after, the median of the two): on S1
+(the Whitted scene) and on the mesh scene of ``spectral bench trace`` (S1 with its glass
 sphere an 81,920-triangle icosphere, the same PLY file for both renderers), and light
 tracing against ``ptracer``. Mitsuba runs in its own virtual environment
 (``--venv``, default ``~/.venvs/peer-mi``); the scenes are converted by
@@ -147,9 +148,23 @@ def _median_render(data: dict, runs: int, **warm_up) -> tuple[float, object]:
     return statistics.median(times), res
 
 
+def _around_mitsuba(data: dict, spp: int, runs: int, venv: str, ours):
+    """Mitsuba timed before and after ``ours()``, so a change in the machine's load shows on
+    both sides: (Mitsuba's first result or None, ours, the load before ours, the medians of
+    Mitsuba's two runs or None)."""
+    first = run_mitsuba(data, spp, (0,), runs=runs, venv=venv)
+    before = record.load()
+    mine = ours()
+    if not first or not first[1]:
+        return first, mine, before, None
+    after = run_mitsuba(data, spp, (0,), runs=runs, venv=venv)
+    return first, mine, before, [statistics.median(first[1]), statistics.median(after[1])]
+
+
 def speed(spp: int, runs: int, venv: str = VENV, mesh: bool = False) -> dict | None:
     """S1 at 512×512, ``path`` physically based (with ``mesh``: the bench's mesh scene, its
-    glass sphere an 81,920-triangle icosphere): our median seconds and Mitsuba's."""
+    glass sphere an 81,920-triangle icosphere): our median seconds and Mitsuba's (the median
+    of its runs before and after ours)."""
     from spectral.bench.trace import mesh_scene
 
     data = mesh_scene(6) if mesh else json.loads(json.dumps(read_scene_data("whitted")[0]))
@@ -157,44 +172,47 @@ def speed(spp: int, runs: int, venv: str = VENV, mesh: bool = False) -> dict | N
     data["render"].update(integrator="path", filter="box", spp=spp)
     data["materials"]["floor"].pop("texture")           # flat spectra convert; albedo 1·C
     data["materials"]["floor"]["colour"] = 0.45
-    mi = run_mitsuba(data, spp, (0,), runs=runs, venv=venv)
-    before = record.load()
-    ours, res = _median_render(data, runs, size=(16, 16), spp=1)
+    mi, (ours, res), before, mi_s = _around_mitsuba(
+        data, spp, runs, venv, lambda: _median_render(data, runs, size=(16, 16), spp=1))
     samples = 512 * 512 * spp
     record.measured("mitsuba", f"ours {label} path", None, ours, before,
                     samples_per_s=samples / ours, mrays_per_s=res.rays / ours / 1e6)
-    if mi and mi[1]:
+    if mi_s:
         record.measured("mitsuba", f"Mitsuba 3 llvm_ad_spectral {label} path", None,
-                        statistics.median(mi[1]), before,
-                        samples_per_s=samples / statistics.median(mi[1]))
-    return {"ours_s": ours, "rays_per_s": res.rays / ours,
-            "mitsuba_s": statistics.median(mi[1]) if mi and mi[1] else None,
-            "mitsuba": mi[2] if mi else None, "label": label,
+                        statistics.median(mi_s), before,
+                        samples_per_s=samples / statistics.median(mi_s))
+    return {"ours_s": ours, "rays_per_s": res.rays / ours, "label": label,
+            "mitsuba_s": statistics.median(mi_s) if mi_s else None, "mitsuba_runs": mi_s,
+            "mitsuba": mi[2] if mi else None,
             "y_ratio": float(res.xyz[..., 1].mean() / mi[0][0][..., 1].mean()) if mi else None}
 
 
 def photon_speed(photons: int, runs: int, venv: str = VENV, size: int = 128) -> dict:
     """Light tracing on a caustic both renderers express (a glass ball over a floor under a
     point light): our photons per second and Mitsuba ``ptracer``'s light paths per second
-    (its spp × pixels paths), medians of ``runs``, and the two images' mean-Y ratio."""
+    (its spp × pixels paths; the median of its runs before and after ours), medians of
+    ``runs``, and the two images' mean-Y ratio."""
     data = json.loads(json.dumps(scenes()["glass"]))
     data["lights"] = [{"type": "point", "position": [0.0, 3.0, 0.0], "intensity": 10.0,
                        "spectrum": "E"}]
     data["render"].update(integrator="light", width=size, height=size, photons=photons)
     spp = max(1, photons // (size * size))
-    mi = run_mitsuba(data, spp, (0,), runs=runs, venv=venv)
-    before = record.load()
-    ours, res = _median_render(data, runs, photons=10_000)
+    mi, (ours, res), before, mi_s = _around_mitsuba(
+        data, spp, runs, venv, lambda: _median_render(data, runs, photons=10_000))
     out = {"ours_photons_per_s": photons / ours, "ours_s": ours}
     record.measured("mitsuba", "ours light tracing, glass-ball caustic", None, ours, before,
                     photons_per_s=photons / ours)
-    if mi is not None and mi[1]:
-        out.update(mitsuba_paths_per_s=spp * size * size / statistics.median(mi[1]),
-                   mitsuba_s=statistics.median(mi[1]),
+    if mi_s:
+        out.update(mitsuba_paths_per_s=spp * size * size / statistics.median(mi_s),
+                   mitsuba_s=statistics.median(mi_s), mitsuba_runs=mi_s,
                    y_ratio=float(res.xyz[..., 1].mean() / mi[0][0][..., 1].mean()))
         record.measured("mitsuba", "Mitsuba 3 ptracer, glass-ball caustic", None,
                         out["mitsuba_s"], before, paths_per_s=out["mitsuba_paths_per_s"])
     return out
+
+
+def _before_after(runs: list[float]) -> str:
+    return f"its runs before and after ours: {runs[0]:.2f} s, {runs[1]:.2f} s"
 
 
 def _parse(argv):
@@ -236,12 +254,13 @@ def main(argv: list[str]) -> int:
             mi = s["mitsuba_s"]
             print(f"{s['label']} 512x512 16 spp, path (physically based): ours "
                   f"{s['ours_s']:.2f} s ({s['rays_per_s'] / 1e6:.2f} M rays/s), Mitsuba 3 "
-                  f"{mi:.2f} s: ours/Mitsuba = {s['ours_s'] / mi:.2f}x the time (images' "
-                  f"mean Y ratio {s['y_ratio']:.4f})")
+                  f"{mi:.2f} s ({_before_after(s['mitsuba_runs'])}): ours/Mitsuba = "
+                  f"{s['ours_s'] / mi:.2f}x the time (images' mean Y ratio {s['y_ratio']:.4f})")
         p = photon_speed(a.photons, a.runs, a.venv)
         print(f"light tracing, glass ball caustic, {a.photons:,} photons: ours "
               f"{p['ours_photons_per_s'] / 1e6:.2f} M photons/s, Mitsuba 3 ptracer "
-              f"{p['mitsuba_paths_per_s'] / 1e6:.2f} M paths/s: ours = "
+              f"{p['mitsuba_paths_per_s'] / 1e6:.2f} M paths/s "
+              f"({_before_after(p['mitsuba_runs'])}): ours = "
               f"{p['ours_photons_per_s'] / p['mitsuba_paths_per_s']:.2f}x its rate "
               f"(images' mean Y ratio {p['y_ratio']:.4f})")
     print("agreement:", "yes" if ok else "NO")

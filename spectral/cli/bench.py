@@ -21,6 +21,7 @@ BENCHMARKS = {
     "mitsuba": ("spectral.bench.crosscheck", "path tracing against Mitsuba 3 path, and timed"),
     "stages": ("spectral.bench.stages", "where a Whitted camera sample's time goes"),
     "flags": ("spectral.bench.flags", "the CPU compiler's flags for the kernels, on S1"),
+    "build": ("spectral.bench.build", "building a mesh's ray structures (4-wide BVH, wp.Mesh)"),
 }
 
 
