@@ -22,7 +22,7 @@ import warp as wp
 
 from kernels.codes import N_HERO
 from kernels.sampling import cosine_hemisphere, power_lobe, power_lobe_pdf
-from kernels.shading import phong_cos_p, retro_cos_p
+from kernels.shading import phong_lobe, retro_cos_p
 from kernels.structs import MaterialK
 
 
@@ -52,7 +52,7 @@ def smooth_f(m: MaterialK, C: wp.vec4, ns: wp.vec3, wi: wp.vec3, wo: wp.vec3) ->
     """f(ωi, ωo) per wavelength (1/sr); 0 unless both directions are above the surface."""
     if wp.dot(ns, wi) <= 0.0 or wp.dot(ns, wo) <= 0.0:
         return wp.vec4(0.0)
-    spec = m.ks * (m.p + 2.0) / (2.0 * wp.pi) * phong_cos_p(ns, wi, wo, m.p)
+    spec = phong_lobe(m.ks * (m.p + 2.0) / (2.0 * wp.pi), ns, wi, wo, m.p)
     if m.retro > 0.0:
         spec += m.retro * (m.retro_p + 2.0) / (2.0 * wp.pi) * retro_cos_p(wi, wo, m.retro_p)
     return C * m.kd + wp.vec4(spec)

@@ -35,7 +35,7 @@ from kernels.sampling import basis_around, cosine_hemisphere, uniform_sphere
 from kernels.rng import PHOTON_BOUNCE, PHOTON_EMIT, PHOTON_LENS_U, PHOTON_LENS_V, rand01
 from kernels.scene_query import (absorption4, intersect_scene, max4, medium_top,
                                  shadow_transmittance, spawn_point, surface_colour)
-from kernels.shading import phong_cos_p, retro_cos_p
+from kernels.shading import phong_lobe, retro_lobe
 from kernels.spectra import (LAMBDA_MIN, N_LAMBDA, Wavelengths, carried_unit, cmf_at,
                              companion_u, make_wavelengths, spectrum4)
 from kernels.structs import CameraK, LightK, MaterialK, SceneK
@@ -193,7 +193,7 @@ def surface_brdf(m: MaterialK, C: wp.vec4, n: wp.vec3, wi: wp.vec3, wo: wp.vec3)
     cos_i = wp.dot(n, wi)
     if cos_i <= 0.0:
         return wp.vec4(0.0)
-    spec = m.ks * phong_cos_p(n, wi, wo, m.p) + m.retro * retro_cos_p(wi, wo, m.retro_p)
+    spec = phong_lobe(m.ks, n, wi, wo, m.p) + retro_lobe(m.retro, wi, wo, m.retro_p)
     return C * m.kd + wp.vec4(spec / cos_i)
 
 

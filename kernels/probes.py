@@ -9,7 +9,7 @@ from kernels.optics import fresnel_conductor, fresnel_dielectric, ior_at, refrac
 from kernels.rng import event_dims, event_rand, light_index
 from kernels.scene_query import intersect_scene
 from kernels.shading import reflection_model
-from kernels.spectra import make_wavelengths, sample_wavelengths, visible_pdf
+from kernels.spectra import make_wavelengths, sample_visible
 from kernels.structs import MaterialK, SceneK
 from kernels.wide_bvh import WideBVHK, wide_any, wide_closest
 
@@ -44,9 +44,9 @@ def probe_ior(kind: int, a: wp.vec3, b: wp.vec3, c: wp.vec3, e: wp.vec3,
 def probe_wavelengths(u: wp.array(dtype=float), lam: wp.array(dtype=wp.vec4),
                       pdf: wp.array(dtype=wp.vec4)):
     i = wp.tid()
-    l = sample_wavelengths(u[i])
-    lam[i] = l
-    pdf[i] = wp.vec4(visible_pdf(l[0]), visible_pdf(l[1]), visible_pdf(l[2]), visible_pdf(l[3]))
+    wl = sample_visible(u[i])
+    lam[i] = wl.lam
+    pdf[i] = wl.pdf
 
 
 @wp.kernel

@@ -38,10 +38,27 @@ def retro_cos_p(l: wp.vec3, v: wp.vec3, p: float) -> float:
 
 
 @wp.func
+def phong_lobe(k: float, n: wp.vec3, l: wp.vec3, v: wp.vec3, p: float) -> float:
+    """k·cos^p α: eq. (1)'s specular term with coefficient k; no pow where k = 0 (most
+    materials have no Phong lobe, and a pow is a costly call)."""
+    if k == 0.0:
+        return 0.0
+    return k * phong_cos_p(n, l, v, p)
+
+
+@wp.func
+def retro_lobe(k: float, l: wp.vec3, v: wp.vec3, p: float) -> float:
+    """k·cos^p of :func:`retro_cos_p`; no pow where k = 0."""
+    if k == 0.0:
+        return 0.0
+    return k * retro_cos_p(l, v, p)
+
+
+@wp.func
 def reflection_model(n: wp.vec3, l: wp.vec3, v: wp.vec3, kd: float, ks: float,
                      p: float) -> wp.vec2:
     """Eq. (3) split in its two parts: (Kd·cos θ, Ks·cos^p α). x takes the surface colour."""
-    return wp.vec2(kd * lambert_cos(n, l), ks * phong_cos_p(n, l, v, p))
+    return wp.vec2(kd * lambert_cos(n, l), phong_lobe(ks, n, l, v, p))
 
 
 @wp.func

@@ -51,19 +51,14 @@ def cmf_at(cmf: wp.array(dtype=wp.vec3), lam: float) -> wp.vec3:
 
 
 @wp.func
-def visible_pdf(lam: float) -> float:
-    """p(λ) = 0.0072 / cosh²(0.0072(λ − 538)) / Z on [360, 830], Z = tanh(2.1024) + tanh(1.2816)."""
-    if lam < LAMBDA_MIN or lam > LAMBDA_MAX:
-        return 0.0
-    c = wp.cosh(0.0072 * (lam - 538.0))
-    return 0.0039398042 / (c * c)
-
-
-@wp.func
-def visible_sample(u: float) -> float:
-    """Inverse CDF of :func:`visible_pdf`."""
+def visible_sample(u: float):
+    """Inverse CDF of p(λ) = 0.0039398042 / cosh²(0.0072(λ − 538)) on [360, 830] (the
+    normalisation: Z = tanh(2.1024) + tanh(1.2816)), and the density there: (λ, p(λ)). With
+    x = tanh(0.0072(λ − 538)) the density 0.0039398042/cosh² is 0.0039398042·(1 − x)(1 + x):
+    no cosh to call (as (1 − x)(1 + x), not 1 − x², it keeps its digits at the range's ends)."""
     x = 0.85691062 - 1.82750197 * u
-    return 538.0 - 138.888889 * 0.5 * wp.log((1.0 + x) / (1.0 - x))  # atanh(x)
+    lam = 538.0 - 138.888889 * 0.5 * wp.log((1.0 + x) / (1.0 - x))  # atanh(x)
+    return lam, 0.0039398042 * ((1.0 - x) * (1.0 + x))
 
 
 @wp.func
@@ -74,15 +69,6 @@ def companion_u(u: float, i: int) -> float:
     if ui >= 1.0:
         ui -= 1.0
     return ui
-
-
-@wp.func
-def sample_wavelengths(u: float) -> wp.vec4:
-    """Hero λ from u, companions at u + i/4 (mod 1) in the sampling domain."""
-    l = wp.vec4(0.0)
-    for i in range(N_HERO):
-        l[i] = visible_sample(companion_u(u, i))
-    return l
 
 
 @wp.func
@@ -97,11 +83,14 @@ def make_wavelengths(lam: wp.vec4, pdf: wp.vec4) -> Wavelengths:
 
 @wp.func
 def sample_visible(u: float) -> Wavelengths:
-    """A camera sample's wavelengths, drawn from :func:`visible_pdf` (hero from u)."""
-    lam = sample_wavelengths(u)
+    """A camera sample's wavelengths, drawn from :func:`visible_sample`: the hero from u, the
+    companions from u + i/4 (mod 1) in the sampling domain."""
+    lam = wp.vec4(0.0)
     pdf = wp.vec4(0.0)
     for i in range(N_HERO):
-        pdf[i] = visible_pdf(lam[i])
+        l, p = visible_sample(companion_u(u, i))
+        lam[i] = l
+        pdf[i] = p
     return make_wavelengths(lam, pdf)
 
 

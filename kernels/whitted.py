@@ -27,7 +27,7 @@ from kernels.rng import STREAM_LIGHT, event_rand, light_index
 from kernels.scene_query import (Hit, absorption4, background, incident_normals,
                                  intersect_scene, max4, medium_top, spawn_point,
                                  shadow_transmittance, surface_colour)
-from kernels.shading import reflection_model, retro_cos_p
+from kernels.shading import reflection_model, retro_lobe
 from kernels.spectra import (Wavelengths, radiance_to_xyz, spectrum4, terminate_secondary,
                              with_terminated)
 from kernels.structs import CameraK, MaterialK, SceneK
@@ -68,7 +68,7 @@ def local_shading(sc: SceneK, m: MaterialK, p: wp.vec3, err: wp.vec3, ng: wp.vec
             if T <= 0.0:
                 continue
             rm = reflection_model(ns, l, v, m.kd, m.ks, m.p)
-            spec = rm[1] + m.retro * retro_cos_p(l, v, m.retro_p)
+            spec = rm[1] + retro_lobe(m.retro, l, v, m.retro_p)
             L += wp.cw_mul(I, C * rm[0] + wp.vec4(spec)) * T
     return L, rays
 
