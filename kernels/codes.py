@@ -63,11 +63,11 @@ ATTEN_INVERSE_SQUARE = 1
 ATTEN_EQ5 = 2
 ATTENUATIONS = {"none": ATTEN_NONE, "inverse_square": ATTEN_INVERSE_SQUARE, "eq5": ATTEN_EQ5}
 
-# Triangle flags (SceneK.face_flags, bits)
+# Triangle flags (MeshK.face_flags, bits)
 FACE_SMOOTH = 1      # interpolate the vertex normals of eq. (6)
 FACE_CLOSED = 2      # the mesh is watertight: its inside is a medium
 
-# Triangle meshes' ray queries (SceneK.mesh_bvh): this project's 4-wide BVH, or Warp's
+# Triangle meshes' ray queries (MeshK.bvh_kind): this project's 4-wide BVH, or Warp's
 MESH_BVH_WIDE = 0
 MESH_BVH_WARP = 1
 MESH_BVHS = {"wide": MESH_BVH_WIDE, "warp": MESH_BVH_WARP}

@@ -29,8 +29,9 @@ from kernels.codes import EVENT_ABSORB, EVENT_REFLECT, EVENT_SPLIT, EVENT_TIR, N
 from kernels.optics import fresnel4, is_dispersive, reflect_dir, refract_dir
 from kernels.rng import STREAM_LOBE, event_rand
 from kernels.sampling import power_lobe
-from kernels.scene_query import (Hit, incident_normals, material_ior4, media_beyond,
-                                 medium_top, mirror_reflectance4, spawn_point)
+from kernels.ray_query import Hit, spawn_point
+from kernels.scene_query import (incident_normals, material_ior4, media_beyond, medium_top,
+                                 mirror_reflectance4)
 from kernels.spectra import Wavelengths, terminate_secondary, with_terminated
 from kernels.structs import MaterialK, SceneK
 

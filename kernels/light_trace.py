@@ -33,8 +33,8 @@ from kernels.polarised import (BRANCH_FRESNEL, BRANCH_MIRROR, BRANCH_TRANS, scal
 from kernels.geometry import abs3, gamma
 from kernels.sampling import basis_around, cosine_hemisphere, uniform_sphere
 from kernels.rng import PHOTON_BOUNCE, PHOTON_EMIT, PHOTON_LENS_U, PHOTON_LENS_V, rand01
-from kernels.scene_query import (absorption4, intersect_scene, max4, medium_top,
-                                 shadow_transmittance, spawn_point, surface_colour)
+from kernels.ray_query import intersect_scene, spawn_point
+from kernels.scene_query import absorption4, max4, medium_top, shadow_transmittance, surface_colour
 from kernels.shading import phong_lobe, retro_lobe
 from kernels.spectra import (LAMBDA_MIN, N_LAMBDA, Wavelengths, carried_unit, cmf_at,
                              companion_u, make_wavelengths, spectrum4)
@@ -279,7 +279,7 @@ def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o
     S = unpolarised_rows(w0)          # polarised mode: the sources emit unpolarised light
     x = frame_for(d0, wp.vec3(0.0, 1.0, 0.0))
     for depth in range(sc.max_depth + 1):
-        hit = intersect_scene(sc, o, d, 1.0e30)
+        hit = intersect_scene(sc.geo, o, d, 1.0e30)
         rays += 1
         if hit.found == 0 or hit.light >= 0:
             return rays
@@ -327,7 +327,7 @@ def trace_photons(sc: SceneK, cam: CameraK, first: int, n_total: int, mode: int,
     L = sc.lights[li]
     o, d, g = emit_photon(L, rand01(sc.seed, k, PHOTON_EMIT, 1),
                           rand01(sc.seed, k, PHOTON_EMIT, 2), rand01(sc.seed, k, PHOTON_EMIT, 3),
-                          rand01(sc.seed, k, PHOTON_EMIT, 4), sc.unit_roundoff)
+                          rand01(sc.seed, k, PHOTON_EMIT, 4), sc.geo.unit_roundoff)
     wl = sample_photon_wavelengths(sc, li, (float(k % 65536)
                                             + rand01(sc.seed, k, PHOTON_EMIT, 5)) / 65536.0)
     S = spectrum4(sc.spectra, L.spectrum, wl.lam)

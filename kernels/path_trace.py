@@ -34,8 +34,8 @@ from kernels.codes import LIGHT_BEAM, LIGHT_RECT, LIGHT_SPHERE
 from kernels.interface import SurfaceEvent, follow_event, surface_event
 from kernels.lights import area_light_pdf, beam_irradiance, sample_light_at
 from kernels.rng import STREAM_BSDF, STREAM_LIGHT, STREAM_RR, event_rand, light_index
-from kernels.scene_query import (Hit, absorption4, background, intersect_scene, max4,
-                                 medium_top, shadow_transmittance, spawn_point,
+from kernels.ray_query import Hit, intersect_scene, spawn_point
+from kernels.scene_query import (absorption4, background, max4, medium_top, shadow_transmittance,
                                  surface_colour)
 from kernels.spectra import Wavelengths, carried_unit, radiance_to_xyz, spectrum4
 from kernels.structs import CameraK, MaterialK, SceneK
@@ -130,7 +130,7 @@ def next_hit(sc: SceneK, o: wp.vec3, d: wp.vec3, media: wp.vec4i, count: int, th
     """The next hit along a path and the throughput after the medium crossed to it (Beer),
     or, for a ray that escapes, the background it sees (none from inside an absorbing
     medium, which never ends)."""
-    hit = intersect_scene(sc, o, d, 1.0e30)
+    hit = intersect_scene(sc.geo, o, d, 1.0e30)
     cur = medium_top(media, count)
     if hit.found == 0:
         if cur < 0 or sc.materials[cur].absorb < 0:

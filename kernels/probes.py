@@ -7,7 +7,7 @@ from kernels.geometry import hit_lens, hit_prism, hit_sphere, no_hit
 from kernels.interface import SurfaceEvent, follow_event, surface_event
 from kernels.optics import fresnel_conductor, fresnel_dielectric, ior_at, refract_dir
 from kernels.rng import event_dims, event_rand, light_index
-from kernels.scene_query import intersect_scene
+from kernels.ray_query import intersect_scene
 from kernels.shading import reflection_model
 from kernels.spectra import make_wavelengths, sample_visible
 from kernels.structs import MaterialK, SceneK
@@ -131,7 +131,7 @@ def probe_surface_event(sc: SceneK, o: wp.array(dtype=wp.vec3), d: wp.array(dtyp
                         out: wp.array(dtype=SurfaceEvent), found: wp.array(dtype=int)):
     """The surface event at the first hit of each ray (unit throughput, nothing terminated)."""
     i = wp.tid()
-    hit = intersect_scene(sc, o[i], d[i], 1.0e30)
+    hit = intersect_scene(sc.geo, o[i], d[i], 1.0e30)
     found[i] = hit.found
     if hit.found != 0:
         wl = make_wavelengths(lam[i], wp.vec4(1.0))

@@ -1,207 +1,17 @@
-"""Scene queries shared by every integrator: closest hit, shadow transmittance, surface
-colour, indices of refraction of the media on both sides of an interface, the background.
+"""Scene queries shared by every integrator: shadow transmittance, surface colour,
+indices of refraction of the media on both sides of an interface, the background (the ray
+queries themselves are in :mod:`kernels.ray_query`).
 """
 
 import warp as wp
 
-from kernels.geometry import (MISS, SurfHit, abs3, gamma, hit_box, hit_lens, hit_plane,
-                              hit_prism, make_hit, no_hit, refine_local, sphere_roots,
-                              sphere_uv)
 from kernels.optics import fresnel_conductor, ior_at
 from kernels.spectra import spectrum4, spectrum_at
-from kernels.codes import (BG_CONSTANT, BG_IMAGE, FACE_CLOSED, FACE_SMOOTH, MAX_MEDIA,
-                           MESH_BVH_WIDE,
-                           SHAPE_BOX, SHAPE_HALFSPACE, SHAPE_LENS, SHAPE_PLANE, SHAPE_PRISM,
-                           SHAPE_SPHERE, TEX_CHECKER, TEX_IMAGE)
-from kernels.structs import MaterialK, SceneK, ShapeK
-from kernels.mesh_query import mesh_query
-from kernels.wide_bvh import wide_any
+from kernels.codes import BG_CONSTANT, BG_IMAGE, MAX_MEDIA, TEX_CHECKER, TEX_IMAGE
+from kernels.ray_query import Hit, intersect_scene, occluded, spawn_point
+from kernels.structs import MaterialK, SceneK
 
 MAX_SHADOW_CROSSINGS = wp.constant(16)
-
-
-@wp.struct
-class Hit:
-    found: int
-    t: float
-    p: wp.vec3
-    ng: wp.vec3          # outward geometric normal
-    ns: wp.vec3          # outward shading normal
-    uv: wp.vec2
-    material: int
-    closed: int
-    light: int
-    err: wp.vec3         # bound on |p − the true hit point| per axis (world units)
-
-
-@wp.func
-def sphere_t(s: ShapeK, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float) -> float:
-    """First crossing of a sphere, in world space (a sphere needs no frame)."""
-    ok, t0, t1 = sphere_roots(o, d, s.center, s.a[0] * s.scale)
-    if not ok:
-        return MISS
-    t = t0
-    if t <= tmin:
-        t = t1
-    if t <= tmin or t >= tmax:
-        return MISS
-    return t
-
-
-@wp.func
-def intersect_shape(s: ShapeK, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float) -> SurfHit:
-    """Transform the ray into the shape's frame (rotation, uniform scale), intersect, and
-    bring t and the normal back to world space."""
-    if s.kind == SHAPE_SPHERE:
-        t = sphere_t(s, o, d, tmin, tmax)
-        if t < 0.0:
-            return no_hit()
-        return make_hit(t, wp.normalize(o + t * d - s.center), wp.vec2(0.0, 0.0), 0)
-    rt = wp.transpose(s.rot)
-    inv = 1.0 / s.scale
-    ol = rt * (o - s.center) * inv
-    dl = rt * d
-    lmin = tmin * inv
-    lmax = tmax * inv
-    h = no_hit()
-    if s.kind == SHAPE_PLANE or s.kind == SHAPE_HALFSPACE:
-        h = hit_plane(ol, dl, s.a[0], s.a[1], s.a[2], lmin, lmax)
-    elif s.kind == SHAPE_BOX:
-        h = hit_box(ol, dl, s.a, lmin, lmax)
-    elif s.kind == SHAPE_PRISM:
-        h = hit_prism(ol, dl, s.a[0], s.a[1], s.a[2], lmin, lmax)
-    elif s.kind == SHAPE_LENS:
-        h = hit_lens(ol, dl, s.a[0], s.a[1], s.a[2], s.b[0], lmin, lmax)
-    if h.t > 0.0:
-        h.t = h.t * s.scale
-        h.n = wp.normalize(s.rot * h.n)
-    return h
-
-
-@wp.func
-def refined_point(s: ShapeK, o: wp.vec3, d: wp.vec3, h: SurfHit, u: float):
-    """The hit point of ``h`` on shape ``s`` put back onto its surface, the outward normal
-    there, and the bound on the point's error (pbrt-v4's error bounds, §6.8): in the shape's
-    own frame a few roundings of the local coordinates, plus the transform to the world."""
-    if s.kind == SHAPE_SPHERE:
-        r = s.a[0] * s.scale
-        q = o + h.t * d - s.center
-        q = q * (r / wp.length(q))
-        return s.center + q, q / r, gamma(6.0, u) * abs3(q) + gamma(1.0, u) * abs3(s.center)
-    inv = 1.0 / s.scale
-    ol = wp.transpose(s.rot) * (o - s.center) * inv
-    dl = wp.transpose(s.rot) * d
-    pl, nl, mag = refine_local(s.kind, h.face, s.a, s.b, ol + (h.t * inv) * dl)
-    pw = s.rot * (pl * s.scale)
-    # local error, carried through the rotation (|R|·e ≤ ‖e‖₁ per axis), plus the rounding
-    # of the rotation and of adding the centre
-    e = (gamma(6.0, u) * (mag[0] + mag[1] + mag[2]) + gamma(3.0, u) * (
-        wp.abs(pl[0]) + wp.abs(pl[1]) + wp.abs(pl[2]))) * s.scale
-    err = wp.vec3(e) + gamma(1.0, u) * (abs3(s.center) + abs3(pw))
-    return s.center + pw, wp.normalize(s.rot * nl), err
-
-
-@wp.func
-def spawn_point(p: wp.vec3, err: wp.vec3, n: wp.vec3) -> wp.vec3:
-    """A ray origin off the surface on the side ``n`` points to: moved along n past the hit
-    point's error bound (twice the bound's projection on n, which also covers the rounding
-    of the addition; pbrt-v4's OffsetRayOrigin without the ulp nudges Warp cannot make)."""
-    dist = wp.max(wp.dot(abs3(n), err), 1.0e-30)
-    return p + n * (2.0 * dist)
-
-
-@wp.func
-def shape_t(s: ShapeK, o: wp.vec3, d: wp.vec3, tmin: float, tmax: float) -> float:
-    """Only the distance to the first crossing (MISS if none): the cheap test of the loop."""
-    if s.kind == SHAPE_SPHERE:
-        return sphere_t(s, o, d, tmin, tmax)
-    return intersect_shape(s, o, d, tmin, tmax).t
-
-
-@wp.func
-def mesh_hit(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float, best: Hit) -> Hit:
-    # The BVH is float32 whatever the working precision (a float64 build of these funcs,
-    # spectral.bench_optics): query it in float32 explicitly and convert the answer back.
-    q = mesh_query(sc, wp.vec3f(o), wp.vec3f(d), wp.float32(tmax))
-    t = float(q.t)
-    if q.face < 0 or t <= 0.0:
-        return best
-    h = best
-    f = q.face
-    i0 = sc.mesh_idx[3 * f]
-    i1 = sc.mesh_idx[3 * f + 1]
-    i2 = sc.mesh_idx[3 * f + 2]
-    u = float(q.u)
-    v = float(q.v)
-    w = 1.0 - u - v
-    h.found = 1
-    h.t = t
-    p0 = sc.mesh_pts[i0]
-    p1 = sc.mesh_pts[i1]
-    p2 = sc.mesh_pts[i2]
-    # the point from the barycentrics, and its error (pbrt-v4 §6.8.6: γ7 of the terms)
-    h.p = u * p0 + v * p1 + w * p2
-    h.err = gamma(7.0, sc.unit_roundoff) * (abs3(u * p0) + abs3(v * p1) + abs3(w * p2))
-    h.ng = wp.normalize(wp.vec3(q.normal))
-    h.ns = h.ng
-    if (sc.face_flags[f] & FACE_SMOOTH) != 0:
-        ns = u * sc.mesh_vn[i0] + v * sc.mesh_vn[i1] + w * sc.mesh_vn[i2]
-        if wp.length(ns) > 0.0:
-            h.ns = wp.normalize(ns)
-    h.uv = u * sc.mesh_uv[i0] + v * sc.mesh_uv[i1] + w * sc.mesh_uv[i2]
-    h.material = sc.face_mat[f]
-    h.closed = int((sc.face_flags[f] & FACE_CLOSED) != 0)
-    h.light = -1
-    return h
-
-
-@wp.func
-def intersect_scene(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float) -> Hit:
-    """The closest hit along o + t·d, 0 < t < tmax. Shapes are tested for distance only;
-    the normal and uv are computed once, for the closest."""
-    best = Hit()
-    best.found = 0
-    best.t = tmax
-    best_i = int(-1)
-    for i in range(sc.n_shapes):
-        t = shape_t(sc.shapes[i], o, d, 0.0, best.t)
-        if t > 0.0 and t < best.t:
-            best.t = t
-            best_i = i
-    if sc.has_mesh != 0:
-        best = mesh_hit(sc, o, d, best.t, best)
-    if best.found == 0 and best_i >= 0:
-        s = sc.shapes[best_i]
-        h = intersect_shape(s, o, d, 0.0, 1.0e30)
-        p, n, err = refined_point(s, o, d, h, sc.unit_roundoff)
-        best.found = 1
-        best.t = h.t
-        best.p = p
-        best.err = err
-        best.ng = n
-        best.ns = n
-        best.uv = h.uv
-        if s.kind == SHAPE_SPHERE and s.textured != 0:
-            best.uv = sphere_uv(wp.transpose(s.rot) * (o + h.t * d - s.center))
-        best.material = s.material
-        best.closed = s.closed
-        best.light = s.light
-    return best
-
-
-@wp.func
-def occluded(sc: SceneK, o: wp.vec3, d: wp.vec3, tmax: float) -> bool:
-    """Any hit on o → o + tmax·d, stopping at the first (shadow rays through opaque
-    occluders); the surfaces of lights do not occlude."""
-    for i in range(sc.n_shapes):
-        s = sc.shapes[i]
-        if s.light < 0 and shape_t(s, o, d, 0.0, tmax) > 0.0:
-            return True
-    if sc.has_mesh != 0:
-        if sc.mesh_bvh == MESH_BVH_WIDE:
-            return wide_any(sc.bvh, wp.vec3f(o), wp.vec3f(d), wp.float32(tmax))
-        return wp.mesh_query_ray_anyhit(sc.mesh, wp.vec3f(o), wp.vec3f(d), wp.float32(tmax))
-    return False
 
 
 @wp.func
@@ -209,14 +19,14 @@ def shadow_transmittance(sc: SceneK, o: wp.vec3, d: wp.vec3, dist: float) -> flo
     """1 if nothing blocks o → o + dist·d; with the option lifted, transparent surfaces pass
     light attenuated by Kt each (unrefracted, restriction 5 of the text)."""
     if sc.shadow_transparent == 0:
-        if occluded(sc, o, d, dist):
+        if occluded(sc.geo, o, d, dist):
             return 0.0
         return 1.0
     T = float(1.0)
     start = o
     remaining = dist
     for k in range(MAX_SHADOW_CROSSINGS):
-        h = intersect_scene(sc, start, d, remaining)
+        h = intersect_scene(sc.geo, start, d, remaining)
         if h.found == 0:
             return T
         if h.light >= 0:

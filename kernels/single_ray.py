@@ -33,7 +33,8 @@ from kernels.codes import EVENT_ABSORB, EVENT_ESCAPE, EVENT_REFLECT, EVENT_SPLIT
 from kernels.interface import SurfaceEvent, surface_event
 from kernels.polarisation import frame_for
 from kernels.polarised import BRANCH_FRESNEL, BRANCH_MIRROR, BRANCH_TRANS, stokes_through
-from kernels.scene_query import absorption4, intersect_scene, material_ior4, medium_top
+from kernels.ray_query import intersect_scene
+from kernels.scene_query import absorption4, material_ior4, medium_top
 from kernels.spectra import single_wavelength
 from kernels.structs import SceneK
 
@@ -221,7 +222,7 @@ def trace_path_events(sc: SceneK, origins: wp.array(dtype=wp.vec3),
     while n > 0 and ne < cap:
         n -= 1
         ray = stack[n]
-        hit = intersect_scene(sc, ray.o, ray.d, 1.0e30)
+        hit = intersect_scene(sc.geo, ray.o, ray.d, 1.0e30)
         if hit.found == 0:
             n_i = material_ior4(sc, medium_top(ray.media, ray.count), lam)[0]
             events[r, ne] = path_event(EVENT_ESCAPE, ray, -1, ray.o, ray.d, wp.vec3(0.0),

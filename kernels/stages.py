@@ -5,7 +5,7 @@ its primary ray; the full kernel is kernels.whitted.render_whitted."""
 import warp as wp
 
 from kernels.camera import camera_sample, pixel_rotations, tile_pixel
-from kernels.scene_query import intersect_scene
+from kernels.ray_query import intersect_scene
 from kernels.spectra import radiance_to_xyz
 from kernels.structs import CameraK, SceneK
 
@@ -29,7 +29,7 @@ def render_stage(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: in
         o, d, wl = camera_sample(cam, sc.seed, px, py, pixel, s, rot1, rot2, rotl)
         L = wp.vec4(d[1] * d[1])        # depends on the sample, so nothing is optimised away
         if stage == STAGE_PRIMARY:
-            L = wp.vec4(intersect_scene(sc, o, d, 1.0e30).t * 1.0e-3)
+            L = wp.vec4(intersect_scene(sc.geo, o, d, 1.0e30).t * 1.0e-3)
         acc += radiance_to_xyz(sc.cmf, wl, L, sc.cmf_norm)
     out_xyz[tid] = acc
     out_rays[tid] = (s1 - s0) * stage

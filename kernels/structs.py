@@ -96,25 +96,44 @@ class CameraK:
 
 
 @wp.struct
-class SceneK:
+class MeshK:
+    """Every triangle mesh of a scene, merged: its ray structure and per-vertex and per-face
+    data."""
+
+    mesh: wp.uint64                    # the wp.Mesh, when bvh_kind is MESH_BVH_WARP
+    bvh_kind: int                      # MESH_BVH_*: which structure answers the ray queries
+    bvh: WideBVHK                      # the 4-wide BVH of the same triangles
+    vn: wp.array(dtype=wp.vec3)
+    uv: wp.array(dtype=wp.vec2)
+    idx: wp.array(dtype=int)
+    pts: wp.array(dtype=wp.vec3)       # the vertices, for hit points from barycentrics
+    face_mat: wp.array(dtype=int)
+    face_flags: wp.array(dtype=int)    # FACE_SMOOTH | FACE_CLOSED
+
+
+@wp.struct
+class GeometryK:
+    """What a ray query reads, apart from the rest of the scene: a function the compiler
+    keeps out of line copies its struct arguments at every call, so the closest-hit query
+    takes this (about 130 bytes; the mesh's arrays sit behind a one-element array) and not
+    the whole scene (over a kilobyte)."""
+
     shapes: wp.array(dtype=ShapeK)
     n_shapes: int
+    has_mesh: int
+    meshes: wp.array(dtype=MeshK)      # one element (a stand-in when has_mesh is 0)
+    unit_roundoff: float               # u of the working precision: 2^-24, or 2^-53
+
+
+@wp.struct
+class SceneK:
+    geo: GeometryK
     materials: wp.array(dtype=MaterialK)
     lights: wp.array(dtype=LightK)
     n_lights: int
     spectra: wp.array2d(dtype=float)
     cmf: wp.array(dtype=wp.vec3)
     cmf_norm: float
-    mesh: wp.uint64
-    has_mesh: int
-    mesh_bvh: int                      # MESH_BVH_*: which structure answers the ray queries
-    bvh: WideBVHK                      # the 4-wide BVH of the same triangles
-    mesh_vn: wp.array(dtype=wp.vec3)
-    mesh_uv: wp.array(dtype=wp.vec2)
-    mesh_idx: wp.array(dtype=int)
-    mesh_pts: wp.array(dtype=wp.vec3)  # the vertices, for hit points from barycentrics
-    face_mat: wp.array(dtype=int)
-    face_flags: wp.array(dtype=int)   # FACE_SMOOTH | FACE_CLOSED
     tex_rgb: wp.array(dtype=wp.vec3)  # all image texels, linear sRGB
     tex_info: wp.array(dtype=wp.vec3i)  # (width, height, offset) per image
     basis_r: int                       # Mallett–Yuksel 2019 basis rows
@@ -134,7 +153,6 @@ class SceneK:
     bg_spec: int
     bg_scale: float
     bg_image: int
-    unit_roundoff: float               # u of the working precision: 2^-24, or 2^-53
     seed: int
     polarised: int                     # 1: follow Stokes vectors (light, Whitted)
     cam_media: wp.vec4i               # media around the camera, outermost first

@@ -24,8 +24,8 @@ from kernels.polarised import (BRANCH_TRANS, rows_through, scale_rows, unpolaris
                                weights_of)
 from kernels.lights import light_samples, sample_light
 from kernels.rng import STREAM_LIGHT, event_rand, light_index
-from kernels.scene_query import (Hit, absorption4, background, incident_normals,
-                                 intersect_scene, max4, medium_top, spawn_point,
+from kernels.ray_query import Hit, intersect_scene, spawn_point
+from kernels.scene_query import (absorption4, background, incident_normals, max4, medium_top,
                                  shadow_transmittance, surface_colour)
 from kernels.shading import reflection_model, retro_lobe
 from kernels.spectra import (Wavelengths, radiance_to_xyz, spectrum4, terminate_secondary,
@@ -198,7 +198,7 @@ def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, wl: Wavelengths, pixel: 
         media = smed[n]
         state = sint[n]
         branch += 1
-        hit = intersect_scene(sc, so[n], d, 1.0e30)
+        hit = intersect_scene(sc.geo, so[n], d, 1.0e30)
         rays += 1
         cur = medium_top(media, state[1])
         if hit.found == 0:

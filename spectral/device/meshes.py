@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from kernels import codes as C
+from kernels.structs import MeshK
 from kernels.wide_bvh import MAX_DEPTH, WideBVHK
 from spectral.device.runtime import wp
 from spectral.geometry import wide_bvh
@@ -45,8 +46,19 @@ def wide_bvh_struct(V: np.ndarray | None, F: np.ndarray | None, device: str) -> 
     return b
 
 
-def pack_meshes(pk, sc, device: str, keep: list) -> int:
-    """Fill ``sc``'s mesh fields from the scene's mesh objects; the number of triangles."""
+def _mesh_stand_in(device: str) -> MeshK:
+    """The mesh of a scene without triangles (never queried: ``has_mesh`` is 0)."""
+    m = MeshK()
+    m.mesh, m.bvh_kind = wp.uint64(0), C.MESH_BVH_WIDE
+    m.bvh = wide_bvh_struct(None, None, device)
+    m.vn, m.pts, m.uv = dummy(wp.vec3, device), dummy(wp.vec3, device), dummy(wp.vec2, device)
+    m.idx, m.face_mat, m.face_flags = dummy(int, device), dummy(int, device), dummy(int, device)
+    return m
+
+
+def pack_meshes(pk, geo, device: str, keep: list) -> tuple[int, np.ndarray | None]:
+    """Fill ``geo``'s mesh fields (a :class:`kernels.structs.GeometryK`) from the scene's mesh
+    objects: the number of triangles and their vertices (None without meshes)."""
     verts, faces, normals, uvs, fmat, fflags = [], [], [], [], [], []
     base = 0
     for i, obj in enumerate(pk.model.objects):
@@ -66,32 +78,30 @@ def pack_meshes(pk, sc, device: str, keep: list) -> int:
         fflags.append(np.full(len(f), C.FACE_SMOOTH * int(obj.smooth)
                              | C.FACE_CLOSED * int(closed_mesh(f))))
         base += len(v)
+    geo.has_mesh = int(bool(verts))
     if not verts:
-        sc.has_mesh, sc.mesh = 0, wp.uint64(0)
-        sc.mesh_vn, sc.mesh_uv = dummy(wp.vec3, device), dummy(wp.vec2, device)
-        sc.mesh_idx, sc.face_mat, sc.face_flags = (dummy(int, device), dummy(int, device),
-                                                   dummy(int, device))
-        sc.mesh_pts = dummy(wp.vec3, device)
-        sc.bvh, sc.mesh_bvh = wide_bvh_struct(None, None, device), C.MESH_BVH_WIDE
-        return 0
-    V = np.concatenate(verts).astype(np.float32)
-    F = np.concatenate(faces).astype(np.int32).reshape(-1)
-    points = wp.array(V, dtype=wp.vec3, device=device)
-    idx = wp.array(F, dtype=int, device=device)
-    keep += [points, idx]
-    # only the structure the scene asks for is built: the other is never queried
-    sc.has_mesh, sc.mesh_bvh = 1, C.MESH_BVHS[pk.model.render.mesh_bvh]
-    if sc.mesh_bvh == C.MESH_BVH_WIDE:
-        sc.mesh, sc.bvh = wp.uint64(0), wide_bvh_struct(V, F, device)
+        m, V, n_tri = _mesh_stand_in(device), None, 0
     else:
-        mesh = wp.Mesh(points=points, indices=idx)
-        keep.append(mesh)
-        sc.mesh, sc.bvh = mesh.id, wide_bvh_struct(None, None, device)
-    sc.mesh_vn = wp.array(np.concatenate(normals).astype(np.float32), dtype=wp.vec3,
-                          device=device)
-    sc.mesh_uv = wp.array(np.concatenate(uvs).astype(np.float32), dtype=wp.vec2, device=device)
-    sc.mesh_idx = idx
-    sc.mesh_pts = points
-    sc.face_mat = wp.array(np.concatenate(fmat).astype(np.int32), dtype=int, device=device)
-    sc.face_flags = wp.array(np.concatenate(fflags).astype(np.int32), dtype=int, device=device)
-    return len(F) // 3
+        V = np.concatenate(verts).astype(np.float32)
+        F = np.concatenate(faces).astype(np.int32).reshape(-1)
+        m, n_tri = MeshK(), len(F) // 3
+        m.pts = wp.array(V, dtype=wp.vec3, device=device)
+        m.idx = wp.array(F, dtype=int, device=device)
+        # only the structure the scene asks for is built: the other is never queried
+        m.bvh_kind = C.MESH_BVHS[pk.model.render.mesh_bvh]
+        if m.bvh_kind == C.MESH_BVH_WIDE:
+            m.mesh, m.bvh = wp.uint64(0), wide_bvh_struct(V, F, device)
+        else:
+            mesh = wp.Mesh(points=m.pts, indices=m.idx)
+            keep.append(mesh)
+            m.mesh, m.bvh = mesh.id, wide_bvh_struct(None, None, device)
+        m.vn = wp.array(np.concatenate(normals).astype(np.float32), dtype=wp.vec3,
+                        device=device)
+        m.uv = wp.array(np.concatenate(uvs).astype(np.float32), dtype=wp.vec2, device=device)
+        m.face_mat = wp.array(np.concatenate(fmat).astype(np.int32), dtype=int, device=device)
+        m.face_flags = wp.array(np.concatenate(fflags).astype(np.int32), dtype=int,
+                                device=device)
+    # the kernels see the struct's copy in the array: its arrays must outlive the render
+    keep.append(m)
+    geo.meshes = wp.array([m], dtype=MeshK, device=device)
+    return n_tri, V

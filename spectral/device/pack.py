@@ -282,7 +282,6 @@ def _settings(sc, r, seed) -> None:
     sc.shadow_transparent = int(r.shadows_through_transparent)
     sc.atten_mode = C.ATTENUATIONS[r.attenuation]
     sc.eq5_k, sc.dispersion = r.eq5_k, int(r.dispersion)
-    sc.unit_roundoff = unit_roundoff()
     sc.seed = int(r.seed if seed is None else seed) & 0x7FFFFFFF
     sc.polarised = int(r.polarisation)
 
@@ -301,8 +300,9 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
         lights.append(pk.light(light, li))
         if isinstance(light, AreaLight):
             shapes.append(pk.light_shape(light, li))
-    n_tri = pack_meshes(pk, sc, device, keep)
-    centre, radius = bounding_sphere(model, sc.mesh_pts.numpy() if n_tri else None)
+    geo = K.GeometryK()
+    n_tri, vertices = pack_meshes(pk, geo, device, keep)
+    centre, radius = bounding_sphere(model, vertices)
     for L in lights:
         if L.kind == C.LIGHT_DIRECTIONAL:   # the sun's photons leave from a disc this wide
             L.position, L.radius = _vec3(centre), radius
@@ -314,8 +314,10 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
                                        delta_photons, sun_area)
     sc.light_cdf = wp.array(cdfs, dtype=float, device=device)   # float64 in the twin
     sc.light_pick = wp.array(pick, dtype=float, device=device)
-    sc.shapes = wp.array(shapes or [K.ShapeK()], dtype=K.ShapeK, device=device)
-    sc.n_shapes = len(shapes)
+    geo.shapes = wp.array(shapes or [K.ShapeK()], dtype=K.ShapeK, device=device)
+    geo.n_shapes = len(shapes)
+    geo.unit_roundoff = unit_roundoff()
+    sc.geo = geo
     sc.materials = wp.array(pk.materials or [K.MaterialK()], dtype=K.MaterialK, device=device)
     sc.lights = wp.array(lights or [K.LightK()], dtype=K.LightK, device=device)
     sc.n_lights = len(lights)

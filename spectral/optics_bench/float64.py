@@ -32,7 +32,8 @@ from spectral.render.output import write_text
 PACKAGE = "_spectral_f64"
 KERNEL_MODULES = ("codes", "wide_bvh", "structs", "mesh_query", "rng", "spectra", "optics",
                   "geometry", "sampling",
-                  "scene_query", "interface", "polarisation", "polarised", "single_ray")
+                  "ray_query", "scene_query", "interface", "polarisation", "polarised",
+                  "single_ray")
 HOST_MODULES = {"spectral.device.tables": "tables", "spectral.device.meshes": "meshes",
                 "spectral.device.pack": "pack"}
 

@@ -68,7 +68,7 @@ def packed_shapes(packed) -> list[dict]:
     """The packed scene's shapes as dicts: kind, material, centre, rotation, scale, the
     shape's parameters a and b, and the light it belongs to (< 0: none)."""
     out = []
-    for s in packed.scene.shapes.numpy()[:packed.scene.n_shapes]:
+    for s in packed.scene.geo.shapes.numpy()[:packed.scene.geo.n_shapes]:
         out.append({"kind": int(s["kind"]), "material": int(s["material"]),
                     "center": np.array(s["center"], float),
                     "rot": np.array(s["rot"], float).reshape(3, 3),
