@@ -25,7 +25,11 @@ def shadow_transmittance(sc: SceneK, o: wp.vec3, d: wp.vec3, dist: float) -> flo
     T = float(1.0)
     start = o
     remaining = dist
-    for k in range(MAX_SHADOW_CROSSINGS):
+    # a while loop: Warp unrolls a range() of constant length up to 16, which put 16 copies
+    # of the closest-hit query (and their locals, zeroed on entry) in every shading call
+    crossings = int(0)
+    while crossings < MAX_SHADOW_CROSSINGS:
+        crossings += 1
         h = intersect_scene(sc.geo, start, d, remaining)
         if h.found == 0:
             return T
