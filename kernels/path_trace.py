@@ -197,53 +197,59 @@ def scatter(sc: SceneK, ev: SurfaceEvent, m: MaterialK, C: wp.vec4, q: wp.vec3,
 
 
 @wp.func
-def trace_camera_path(sc: SceneK, o0: wp.vec3, d0: wp.vec3, wl0: Wavelengths, pixel: int,
-                      sample: int):
-    """Radiance along one camera ray at the four wavelengths, and the rays cast."""
-    o = o0
-    d = d0
-    wl = wl0
-    thr = wp.vec4(1.0)
-    media = sc.cam_media
-    count = sc.cam_media_count
-    L = wp.vec4(0.0)
+def trace_camera_paths(sc: SceneK, cam: CameraK, px: int, py: int, pixel: int, s0: int,
+                       s1: int):
+    """XYZ sum of the pixel's camera samples [s0, s1) (one path each, at four wavelengths),
+    and the rays cast. The sample loop is in here, not in the kernel, so that this function,
+    which the compiler keeps out of line, takes the scene struct by value once per pixel
+    and pass rather than once per sample."""
+    rot1, rot2, rotl = pixel_rotations(sc.seed, pixel)
+    acc = wp.vec3(0.0)
     rays = int(0)
-    pdf_prev = float(0.0)
-    plen = float(0.0)
-    for bounce in range(sc.max_depth + 2):
-        hit, thr, seen = next_hit(sc, o, d, media, count, thr, wl.lam)
-        rays += 1
-        if hit.found == 0:
-            L += seen
-            break
-        plen += hit.t
-        branch = bounce + 1
-        ev = surface_event(sc, hit, d, media, count, wl, carried_unit(wl), sc.seed, pixel,
-                           sample, branch, 1)
-        L += wp.cw_mul(thr, emitted(sc, hit, ev.ng, ev.front != 0, d, wl.lam, pdf_prev))
-        if bounce > sc.max_depth:
-            break
-        m, C, q, q_smooth, q_total = surface_albedos(sc, hit, ev, wl)
-        if q_total <= 0.0:
-            break
-        p_smooth = q_smooth / q_total
-        if q_smooth > 0.0:
-            Ld, r = direct_light(sc, m, C, q, p_smooth, hit, ev.ng, ev.ns, -d, wl.lam, plen,
-                                 pixel, sample, branch)
-            L += wp.cw_mul(thr, Ld)
-            rays += r
-        alive, o, d, thr, media, count, wl, pdf_prev = scatter(
-            sc, ev, m, C, q, p_smooth, q_total, hit, d, thr, wl, media, count, pixel, sample,
-            branch)
-        if alive == 0:
-            break
-        if bounce >= RR_START:
-            p_rr = russian_roulette(thr, wl.terminated,
-                                    event_rand(sc.seed, pixel, sample, STREAM_RR, branch, 0))
-            if p_rr <= 0.0:
+    for sample in range(s0, s1):
+        o, d, wl0 = camera_sample(cam, sc.seed, px, py, pixel, sample, rot1, rot2, rotl)
+        wl = wl0                    # the path's own: dispersion may drop the companions
+        thr = wp.vec4(1.0)
+        media = sc.cam_media
+        count = sc.cam_media_count
+        L = wp.vec4(0.0)
+        pdf_prev = float(0.0)
+        plen = float(0.0)
+        for bounce in range(sc.max_depth + 2):
+            hit, thr, seen = next_hit(sc, o, d, media, count, thr, wl.lam)
+            rays += 1
+            if hit.found == 0:
+                L += seen
                 break
-            thr = thr / p_rr
-    return L, rays
+            plen += hit.t
+            branch = bounce + 1
+            ev = surface_event(sc, hit, d, media, count, wl, carried_unit(wl), sc.seed, pixel,
+                               sample, branch, 1)
+            L += wp.cw_mul(thr, emitted(sc, hit, ev.ng, ev.front != 0, d, wl.lam, pdf_prev))
+            if bounce > sc.max_depth:
+                break
+            m, C, q, q_smooth, q_total = surface_albedos(sc, hit, ev, wl)
+            if q_total <= 0.0:
+                break
+            p_smooth = q_smooth / q_total
+            if q_smooth > 0.0:
+                Ld, r = direct_light(sc, m, C, q, p_smooth, hit, ev.ng, ev.ns, -d, wl.lam,
+                                     plen, pixel, sample, branch)
+                L += wp.cw_mul(thr, Ld)
+                rays += r
+            alive, o, d, thr, media, count, wl, pdf_prev = scatter(
+                sc, ev, m, C, q, p_smooth, q_total, hit, d, thr, wl, media, count, pixel,
+                sample, branch)
+            if alive == 0:
+                break
+            if bounce >= RR_START:
+                p_rr = russian_roulette(
+                    thr, wl.terminated, event_rand(sc.seed, pixel, sample, STREAM_RR, branch, 0))
+                if p_rr <= 0.0:
+                    break
+                thr = thr / p_rr
+        acc += radiance_to_xyz(sc.cmf, wl0, L, sc.cmf_norm)
+    return acc, rays
 
 
 @wp.kernel
@@ -255,13 +261,6 @@ def render_path(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: int
     px, py, pixel = tile_pixel(cam, x0, y0, tile_w, tid)
     if pixel < 0:
         return
-    rot1, rot2, rotl = pixel_rotations(sc.seed, pixel)
-    acc = wp.vec3(0.0)
-    rays = int(0)
-    for s in range(s0, s1):
-        o, d, wl = camera_sample(cam, sc.seed, px, py, pixel, s, rot1, rot2, rotl)
-        L, r = trace_camera_path(sc, o, d, wl, pixel, s)
-        acc += radiance_to_xyz(sc.cmf, wl, L, sc.cmf_norm)
-        rays += r
+    acc, rays = trace_camera_paths(sc, cam, px, py, pixel, s0, s1)
     out_xyz[tid] = acc
     out_rays[tid] = rays

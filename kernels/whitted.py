@@ -164,70 +164,6 @@ def push_polarised(n: int, so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.ve
 
 
 @wp.func
-def trace_whitted(sc: SceneK, o0: wp.vec3, d0: wp.vec3, wl: Wavelengths, pixel: int,
-                  sample: int, cam_row: wp.mat44, cam_x: wp.vec3,
-                  so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3),
-                  st: wp.array(dtype=wp.vec4), smed: wp.array(dtype=wp.vec4i),
-                  sint: wp.array(dtype=wp.vec3i), slen: wp.array(dtype=float),
-                  srow: wp.array(dtype=wp.mat44), sx: wp.array(dtype=wp.vec3)):
-    """Radiance along one camera ray at four wavelengths, and the number of rays cast.
-
-    The branch stack (origin, direction, throughput, media, (depth, media count, hero only),
-    path length from the eye for eq. (5); polarised: the measurement rows and their frame)
-    is a set of local arrays the caller allocates once per thread: zeroing them for every
-    sample would cost more than the rays. What a surface does is
-    :func:`kernels.interface.surface_event`; this loop adds the local terms of eq. (11) and
-    pushes the branches it returns (mirror, Fresnel reflection, transmission).
-    """
-    lam = wl.lam
-    so[0] = o0
-    sd[0] = d0
-    st[0] = weights_of(cam_row)
-    smed[0] = sc.cam_media
-    sint[0] = wp.vec3i(0, sc.cam_media_count, 0)
-    srow[0] = cam_row
-    sx[0] = cam_x
-    n = int(1)
-    L = wp.vec4(0.0)
-    rays = int(0)
-    branch = int(0)
-    while n > 0:
-        n -= 1
-        d = sd[n]
-        thr = st[n]
-        media = smed[n]
-        state = sint[n]
-        branch += 1
-        hit = intersect_scene(sc.geo, so[n], d, 1.0e30)
-        rays += 1
-        cur = medium_top(media, state[1])
-        if hit.found == 0:
-            if cur < 0 or sc.materials[cur].absorb < 0:
-                L += wp.cw_mul(thr, background(sc, d, lam))
-            continue
-        att = absorption4(sc, cur, lam, hit.t)
-        thr = wp.cw_mul(thr, att)
-        plen = slen[n] + hit.t
-        Le, scale, Ll, lr = hit_radiance(sc, hit, d, lam, plen, pixel, sample, branch)
-        L += wp.cw_mul(thr, Le) * scale
-        L += wp.cw_mul(thr, Ll)
-        rays += lr
-        if state[0] >= sc.max_depth:
-            continue
-        ev = surface_event(sc, hit, d, media, state[1], with_terminated(wl, state[2]), thr,
-                           sc.seed, pixel, sample, branch, 1)
-        nxt = wp.vec3i(state[0] + 1, state[1], state[2])
-        if sc.polarised != 0:
-            n = push_polarised(n, so, sd, st, smed, sint, slen, srow, sx, sc, ev,
-                               hit.material, d, scale_rows(srow[n], att), sx[n], wl, media,
-                               nxt, plen)
-        else:
-            n = push_event(n, so, sd, st, smed, sint, slen, ev, media, nxt, plen,
-                           sc.min_contrib)
-    return L, rays
-
-
-@wp.func
 def camera_rows(cam: CameraK, d: wp.vec3):
     """What the camera measures of the light arriving along −d, one row per wavelength, in
     the returned frame: its intensity, or through a linear polariser (I + Q)/2 along the
@@ -236,6 +172,95 @@ def camera_rows(cam: CameraK, d: wp.vec3):
         r = wp.vec4(0.5, 0.5, 0.0, 0.0)
         return wp.matrix_from_rows(r, r, r, r), frame_for(-d, cam.pol_axis)
     return unpolarised_rows(wp.vec4(1.0)), frame_for(-d, cam.up)
+
+
+@wp.func
+def start_tree(so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3),
+               st: wp.array(dtype=wp.vec4), smed: wp.array(dtype=wp.vec4i),
+               sint: wp.array(dtype=wp.vec3i), slen: wp.array(dtype=float),
+               srow: wp.array(dtype=wp.mat44), sx: wp.array(dtype=wp.vec3), o: wp.vec3,
+               d: wp.vec3, cam_row: wp.mat44, cam_x: wp.vec3, cam_media: wp.vec4i,
+               cam_media_count: int) -> int:
+    """The branch stack of a camera ray: its root alone (path length 0 from the eye)."""
+    so[0] = o
+    sd[0] = d
+    st[0] = weights_of(cam_row)
+    smed[0] = cam_media
+    sint[0] = wp.vec3i(0, cam_media_count, 0)
+    slen[0] = 0.0
+    srow[0] = cam_row
+    sx[0] = cam_x
+    return 1
+
+
+@wp.func
+def trace_whitted(sc: SceneK, cam: CameraK, px: int, py: int, pixel: int, s0: int, s1: int):
+    """XYZ sum of the pixel's camera samples [s0, s1) (each traced at four wavelengths), and
+    the number of rays cast.
+
+    The branch stack (origin, direction, throughput, media, (depth, media count, hero only),
+    path length from the eye for eq. (5); polarised: the measurement rows and their frame)
+    is a set of local arrays allocated once per call: zeroing them for every sample would
+    cost more than the rays. The sample loop is in here, not in the kernel, so that this
+    function, which the compiler keeps out of line, takes the scene struct by value once per
+    pixel and pass rather than once per sample. What a surface does is
+    :func:`kernels.interface.surface_event`; this loop adds the local terms of eq. (11) and
+    pushes the branches it returns (mirror, Fresnel reflection, transmission).
+    """
+    so = wp.zeros(shape=STACK, dtype=wp.vec3)
+    sd = wp.zeros(shape=STACK, dtype=wp.vec3)
+    st = wp.zeros(shape=STACK, dtype=wp.vec4)
+    smed = wp.zeros(shape=STACK, dtype=wp.vec4i)
+    sint = wp.zeros(shape=STACK, dtype=wp.vec3i)
+    slen = wp.zeros(shape=STACK, dtype=float)
+    srow = wp.zeros(shape=STACK, dtype=wp.mat44)
+    sx = wp.zeros(shape=STACK, dtype=wp.vec3)
+    rot1, rot2, rotl = pixel_rotations(sc.seed, pixel)
+    acc = wp.vec3(0.0)
+    rays = int(0)
+    for sample in range(s0, s1):
+        o0, d0, wl = camera_sample(cam, sc.seed, px, py, pixel, sample, rot1, rot2, rotl)
+        cam_row, cam_x = camera_rows(cam, d0)
+        lam = wl.lam
+        n = start_tree(so, sd, st, smed, sint, slen, srow, sx, o0, d0, cam_row, cam_x,
+                       sc.cam_media, sc.cam_media_count)
+        L = wp.vec4(0.0)
+        branch = int(0)
+        while n > 0:
+            n -= 1
+            d = sd[n]
+            thr = st[n]
+            media = smed[n]
+            state = sint[n]
+            branch += 1
+            hit = intersect_scene(sc.geo, so[n], d, 1.0e30)
+            rays += 1
+            cur = medium_top(media, state[1])
+            if hit.found == 0:
+                if cur < 0 or sc.materials[cur].absorb < 0:
+                    L += wp.cw_mul(thr, background(sc, d, lam))
+                continue
+            att = absorption4(sc, cur, lam, hit.t)
+            thr = wp.cw_mul(thr, att)
+            plen = slen[n] + hit.t
+            Le, scale, Ll, lr = hit_radiance(sc, hit, d, lam, plen, pixel, sample, branch)
+            L += wp.cw_mul(thr, Le) * scale
+            L += wp.cw_mul(thr, Ll)
+            rays += lr
+            if state[0] >= sc.max_depth:
+                continue
+            ev = surface_event(sc, hit, d, media, state[1], with_terminated(wl, state[2]), thr,
+                               sc.seed, pixel, sample, branch, 1)
+            nxt = wp.vec3i(state[0] + 1, state[1], state[2])
+            if sc.polarised != 0:
+                n = push_polarised(n, so, sd, st, smed, sint, slen, srow, sx, sc, ev,
+                                   hit.material, d, scale_rows(srow[n], att), sx[n], wl, media,
+                                   nxt, plen)
+            else:
+                n = push_event(n, so, sd, st, smed, sint, slen, ev, media, nxt, plen,
+                               sc.min_contrib)
+        acc += radiance_to_xyz(sc.cmf, wl, L, sc.cmf_norm)
+    return acc, rays
 
 
 @wp.kernel
@@ -248,23 +273,6 @@ def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: 
     px, py, pixel = tile_pixel(cam, x0, y0, tile_w, tid)
     if pixel < 0:
         return
-    rot1, rot2, rotl = pixel_rotations(sc.seed, pixel)
-    acc = wp.vec3(0.0)
-    rays = int(0)
-    so = wp.zeros(shape=STACK, dtype=wp.vec3)
-    sd = wp.zeros(shape=STACK, dtype=wp.vec3)
-    st = wp.zeros(shape=STACK, dtype=wp.vec4)
-    smed = wp.zeros(shape=STACK, dtype=wp.vec4i)
-    sint = wp.zeros(shape=STACK, dtype=wp.vec3i)
-    slen = wp.zeros(shape=STACK, dtype=float)
-    srow = wp.zeros(shape=STACK, dtype=wp.mat44)
-    sx = wp.zeros(shape=STACK, dtype=wp.vec3)
-    for s in range(s0, s1):
-        o, d, wl = camera_sample(cam, sc.seed, px, py, pixel, s, rot1, rot2, rotl)
-        row, x = camera_rows(cam, d)
-        L, r = trace_whitted(sc, o, d, wl, pixel, s, row, x, so, sd, st, smed, sint, slen,
-                             srow, sx)
-        acc += radiance_to_xyz(sc.cmf, wl, L, sc.cmf_norm)
-        rays += r
+    acc, rays = trace_whitted(sc, cam, px, py, pixel, s0, s1)
     out_xyz[tid] = acc
     out_rays[tid] = rays

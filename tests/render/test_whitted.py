@@ -17,14 +17,15 @@ from spectral.render import render
 from spectral.scene import load_scene
 
 
-def _shaded_sphere(attenuation="inverse_square", eq5_k=1.0):
+def _shaded_sphere(attenuation="inverse_square", eq5_k=1.0, kr=0.0):
     return {
         "camera": {"type": "perspective", "eye": [0.0, 0.0, 4.0], "look_at": [0, 0, 0],
                    "fov_deg": 40.0},
         "render": {"width": 40, "height": 40, "spp": 256, "filter": "box", "ambient": 0.5,
                    "ambient_spectrum": "E", "attenuation": attenuation, "eq5_k": eq5_k,
-                   "max_depth": 0},
-        "materials": {"m": {"colour": 0.5, "ka": 0.2, "kd": 0.6, "ks": 0.2, "p": 12.0}},
+                   "max_depth": 0 if kr == 0.0 else 1},
+        "materials": {"m": {"colour": 0.5, "ka": 0.2, "kd": 0.6, "ks": 0.2, "p": 12.0,
+                            "kr": kr}},
         "lights": [{"type": "point", "position": [2.0, 3.0, 4.0], "intensity": 20.0,
                     "spectrum": "E"}],
         "objects": [{"type": "sphere", "center": [0, 0, 0], "radius": 1.0, "material": "m"}],
@@ -69,9 +70,12 @@ def _expected_local(data, px, py, sub=16):
     return float(np.mean(vals))
 
 
-@pytest.mark.parametrize("attenuation", ["inverse_square", "eq5"])
-def test_local_shading_matches_eq4_eq5(attenuation):
-    data = _shaded_sphere(attenuation)
+@pytest.mark.parametrize("attenuation,kr", [("inverse_square", 0.0), ("eq5", 0.0),
+                                            ("eq5", 0.3)])
+def test_local_shading_matches_eq4_eq5(attenuation, kr):
+    # with a mirror share, every sample pushes a reflected branch (into the black
+    # background): eq. (5)'s path length of the next sample's primary hit must start at 0
+    data = _shaded_sphere(attenuation, kr=kr)
     res = render(data)
     Y = res.xyz[..., 1]
     checked = 0
