@@ -43,6 +43,7 @@ from kernels.structs import CameraK, LightK, MaterialK, SceneK
 wp.set_module_options({"enable_backward": False})  # no gradients of a render
 
 PHOTON_SAMPLE = wp.constant(-1)  # the sample slot of a photon's surface events (kernels.rng)
+PHOTONS_PER_THREAD = wp.constant(16)  # consecutive photons one thread of trace_photons follows
 
 
 @wp.func
@@ -315,15 +316,14 @@ def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o
     return rays
 
 
-@wp.kernel
-def trace_photons(sc: SceneK, cam: CameraK, first: int, n_total: int, mode: int,
-                  film: wp.array(dtype=wp.vec3), out_rays: wp.array(dtype=int)):
-    """One photon per thread: photon index first + tid of n_total."""
-    tid = wp.tid()
-    k = first + tid
+@wp.func
+def trace_photon(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), k: int,
+                 n_total: int, mode: int) -> int:
+    """Photon k of n_total: emitted from a light chosen by power, followed and splatted; the
+    rays cast."""
     li, p_light = choose_light(sc, rand01(sc.seed, k, PHOTON_EMIT, 0))
     if p_light <= 0.0:
-        return
+        return 0
     L = sc.lights[li]
     o, d, g = emit_photon(L, rand01(sc.seed, k, PHOTON_EMIT, 1),
                           rand01(sc.seed, k, PHOTON_EMIT, 2), rand01(sc.seed, k, PHOTON_EMIT, 3),
@@ -338,5 +338,18 @@ def trace_photons(sc: SceneK, cam: CameraK, first: int, n_total: int, mode: int,
     # What a camera integrator beside this track does not see directly, photons splat at
     # once: everything (light alone), or a beam, which Whitted does not shade ("both").
     direct = int(mode == PHOTONS_ALL or (mode == PHOTONS_CAUSTIC and L.kind == LIGHT_BEAM))
-    rays = trace_photon_path(sc, cam, film, o, d, w, wl, k, direct)
+    return trace_photon_path(sc, cam, film, o, d, w, wl, k, direct)
+
+
+@wp.kernel
+def trace_photons(sc: SceneK, cam: CameraK, first: int, last: int, n_total: int, mode: int,
+                  film: wp.array(dtype=wp.vec3), out_rays: wp.array(dtype=int)):
+    """Photons [first, last) of n_total, PHOTONS_PER_THREAD consecutive ones per thread (a
+    thread's set-up copies the scene struct: once per batch, not per photon; in order, so a
+    one-core launch splats them in the same order as one per thread)."""
+    tid = wp.tid()
+    k0 = first + tid * PHOTONS_PER_THREAD
+    rays = int(0)
+    for k in range(k0, wp.min(k0 + PHOTONS_PER_THREAD, last)):
+        rays += trace_photon(sc, cam, film, k, n_total, mode)
     out_rays[tid] = rays

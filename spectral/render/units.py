@@ -134,10 +134,12 @@ class Runner:
             out, rays_buf = bufs
             out.zero_()
             rays_buf.zero_()
-            wp.launch(self._kernels[u.track], dim=b - a, device=dev,
-                      inputs=[sc, cam, a, t.total, t.photon_mode, out, rays_buf])
+            from kernels.light_trace import PHOTONS_PER_THREAD
+            threads = -(-(b - a) // PHOTONS_PER_THREAD)
+            wp.launch(self._kernels[u.track], dim=threads, device=dev,
+                      inputs=[sc, cam, a, b, t.total, t.photon_mode, out, rays_buf])
             values = out.numpy().reshape(plan.height, plan.width, 3).copy()
-            rays = int(rays_buf.numpy()[:b - a].sum())
+            rays = int(rays_buf.numpy()[:threads].sum())
         else:
             out, rays_buf = bufs
             x, y, w, h = t.regions[u.slot]
