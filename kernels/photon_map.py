@@ -28,7 +28,7 @@ from kernels.bsdf import smooth_f
 from kernels.camera import camera_sample, pixel_rotations
 from kernels.codes import CAMERA_ORTHOGRAPHIC, N_HERO
 from kernels.interface import surface_event
-from kernels.light_trace import choose_light, emit_photon
+from kernels.light_trace import PHOTONS_PER_THREAD, choose_light, emit_photon
 from kernels.path_trace import (direct_light, emitted, next_hit, russian_roulette, scatter,
                                 surface_albedos)
 from kernels.rng import STREAM_BSDF, STREAM_EMIT, STREAM_RR, event_rand
@@ -162,17 +162,15 @@ def gather(sc: SceneK, vps: wp.array(dtype=VisiblePoint), grid: wp.uint64, r_max
         wp.atomic_add(film, j, radiance_to_xyz(sc.cmf, wl, c, sc.cmf_norm))
 
 
-@wp.kernel
-def sppm_photons(sc: SceneK, first: int, n_total: int, lam: wp.vec4, pdf: wp.vec4,
-                 grid: wp.uint64, r_max: float, vps: wp.array(dtype=VisiblePoint),
-                 film: wp.array(dtype=wp.vec3), out_rays: wp.array(dtype=int)):
-    """Photon first + tid of the pass's n_total, through every event (smooth lobes too),
-    gathered at the visible points after its first event."""
-    tid = wp.tid()
-    k = first + tid
+@wp.func
+def sppm_photon(sc: SceneK, k: int, n_total: int, lam: wp.vec4, pdf: wp.vec4, grid: wp.uint64,
+                r_max: float, vps: wp.array(dtype=VisiblePoint),
+                film: wp.array(dtype=wp.vec3)) -> int:
+    """Photon k of the pass's n_total, through every event (smooth lobes too), gathered at
+    the visible points after its first event; the rays cast."""
     li, p_light = choose_light(sc, event_rand(sc.seed, k, PHOTON_SLOT, STREAM_EMIT, 0, 0))
     if p_light <= 0.0:
-        return
+        return 0
     L = sc.lights[li]
     o, d, g = emit_photon(L, event_rand(sc.seed, k, PHOTON_SLOT, STREAM_EMIT, 0, 1),
                           event_rand(sc.seed, k, PHOTON_SLOT, STREAM_EMIT, 0, 2),
@@ -209,4 +207,19 @@ def sppm_photons(sc: SceneK, first: int, n_total: int, lam: wp.vec4, pdf: wp.vec
             if p_rr <= 0.0:
                 break
             w = w / p_rr
+    return rays
+
+
+@wp.kernel
+def sppm_photons(sc: SceneK, first: int, last: int, n_total: int, lam: wp.vec4, pdf: wp.vec4,
+                 grid: wp.uint64, r_max: float, vps: wp.array(dtype=VisiblePoint),
+                 film: wp.array(dtype=wp.vec3), out_rays: wp.array(dtype=int)):
+    """Photons [first, last) of the pass, PHOTONS_PER_THREAD consecutive ones per thread (as
+    :func:`kernels.light_trace.trace_photons`: the thread's set-up copies the scene struct
+    once per batch)."""
+    tid = wp.tid()
+    k0 = first + tid * PHOTONS_PER_THREAD
+    rays = int(0)
+    for k in range(k0, wp.min(k0 + PHOTONS_PER_THREAD, last)):
+        rays += sppm_photon(sc, k, n_total, lam, pdf, grid, r_max, vps, film)
     out_rays[tid] = rays

@@ -76,8 +76,9 @@ class PhotonPass:
         bufs["photon_rays"].zero_()
         if r_max > 0.0:
             bufs["grid"].build(bufs["points"], r_max)
-            wp.launch(k.sppm_photons, dim=self.photons, device=dev,
-                      inputs=[sc, index * self.photons, self.photons, lam, pdf,
+            first = index * self.photons
+            wp.launch(k.sppm_photons, dim=-(-self.photons // k.PHOTONS_PER_THREAD), device=dev,
+                      inputs=[sc, first, first + self.photons, self.photons, lam, pdf,
                               bufs["grid"].id, r_max, bufs["vps"], bufs["film"],
                               bufs["photon_rays"]])
         xyz = (bufs["xyz"].numpy() + bufs["film"].numpy()).reshape(self.height, self.width, 3)
