@@ -140,23 +140,6 @@ def next_hit(sc: SceneK, o: wp.vec3, d: wp.vec3, media: wp.vec4i, count: int, th
 
 
 @wp.func
-def camera_vertex(sc: SceneK, o: wp.vec3, d: wp.vec3, media: wp.vec4i, count: int,
-                  thr: wp.vec4, wl: Wavelengths, pixel: int, sample: int, branch: int,
-                  pdf_prev: float):
-    """The next vertex of a camera path: (hit, throughput there, the light it adds: the
-    background where nothing is hit, else what the surface emits towards the path, and the
-    surface event; the event is empty where nothing is hit)."""
-    hit, thr_hit, seen = next_hit(sc, o, d, media, count, thr, wl.lam)
-    ev = SurfaceEvent()
-    if hit.found == 0:
-        return hit, thr_hit, seen, ev
-    ev = surface_event(sc, hit, d, media, count, wl, carried_unit(wl), sc.seed, pixel, sample,
-                       branch, 1)
-    Le = emitted(sc, hit, ev.ng, ev.front != 0, d, wl.lam, pdf_prev)
-    return hit, thr_hit, wp.cw_mul(thr_hit, Le), ev
-
-
-@wp.func
 def surface_albedos(sc: SceneK, hit: Hit, ev: SurfaceEvent, wl: Wavelengths):
     """The material at ``hit``, its colour C(λ), the smooth lobes' albedos and their sum,
     and the total with the event's branches: what a path's next event is chosen by."""
@@ -233,14 +216,16 @@ def trace_camera_paths(sc: SceneK, cam: CameraK, px: int, py: int, pixel: int, s
         pdf_prev = float(0.0)
         plen = float(0.0)
         for bounce in range(sc.max_depth + 2):
-            branch = bounce + 1
-            hit, thr, Lv, ev = camera_vertex(sc, o, d, media, count, thr, wl, pixel, sample,
-                                             branch, pdf_prev)
+            hit, thr, seen = next_hit(sc, o, d, media, count, thr, wl.lam)
             rays += 1
-            L += Lv
             if hit.found == 0:
+                L += seen
                 break
             plen += hit.t
+            branch = bounce + 1
+            ev = surface_event(sc, hit, d, media, count, wl, carried_unit(wl), sc.seed, pixel,
+                               sample, branch, 1)
+            L += wp.cw_mul(thr, emitted(sc, hit, ev.ng, ev.front != 0, d, wl.lam, pdf_prev))
             if bounce > sc.max_depth:
                 break
             m, C, q, q_smooth, q_total = surface_albedos(sc, hit, ev, wl)

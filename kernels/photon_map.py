@@ -29,8 +29,8 @@ from kernels.camera import camera_sample, pixel_rotations
 from kernels.codes import CAMERA_ORTHOGRAPHIC, N_HERO
 from kernels.interface import surface_event
 from kernels.light_trace import PHOTONS_PER_THREAD, choose_light, emit_photon
-from kernels.path_trace import (camera_vertex, direct_light, next_hit, russian_roulette,
-                                scatter, surface_albedos)
+from kernels.path_trace import (direct_light, emitted, next_hit, russian_roulette, scatter,
+                                surface_albedos)
 from kernels.rng import STREAM_BSDF, STREAM_EMIT, STREAM_RR, event_rand
 from kernels.scene_query import max4
 from kernels.spectra import (Wavelengths, carried_unit, make_wavelengths, radiance_to_xyz,
@@ -82,14 +82,16 @@ def camera_path(sc: SceneK, cam: CameraK, o0: wp.vec3, d0: wp.vec3, wl0: Wavelen
     vp.radius = 0.0
     vp.p = o0
     for bounce in range(sc.max_depth + 1):
-        branch = bounce + 1
-        hit, thr, Lv, ev = camera_vertex(sc, o, d, media, count, thr, wl, pixel, sample,
-                                         branch, 0.0)
+        hit, thr, seen = next_hit(sc, o, d, media, count, thr, wl.lam)
         rays += 1
-        L += Lv
         if hit.found == 0:
+            L += seen
             break
         plen += hit.t
+        branch = bounce + 1
+        ev = surface_event(sc, hit, d, media, count, wl, carried_unit(wl), sc.seed, pixel,
+                           sample, branch, 1)
+        L += wp.cw_mul(thr, emitted(sc, hit, ev.ng, ev.front != 0, d, wl.lam, 0.0))
         m, C, q, q_smooth, q_total = surface_albedos(sc, hit, ev, wl)
         if q_total <= 0.0:
             break
