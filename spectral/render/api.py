@@ -18,7 +18,7 @@ from spectral.render.driver import Bars, Budget, StopSignal, drive
 from spectral.render.executors import DaskExecutor, ThreadExecutor, make_job
 from spectral.render.film import Progress
 from spectral.render.plan import (CAMERA_TRACK, INTEGRATORS, PHOTON_BATCH, PHOTON_MODE, TILE,
-                                  auto_tile, default_photons, make_plan, passes)
+                                  auto_tile, default_photons, local_tile, make_plan, passes)
 from spectral.render.result import RenderResult
 from spectral.scene import LoadedScene, load_scene
 
@@ -257,8 +257,8 @@ def _check_options(tile, spp_per_pass, photon_batch, time_budget, checkpoint_eve
 
 def _planner(loaded: LoadedScene, s: dict, tile, spp_per_pass, photon_batch, executor):
     """A function of the tile size (a checkpoint's, or None) that makes the render's plan."""
-    default_tile = (auto_tile(s["width"], s["height"], executor.workers)
-                    if executor.distributed else TILE)
+    default_tile = (auto_tile if executor.distributed else local_tile)(
+        s["width"], s["height"], executor.workers)
     digest = scene_hash(loaded)
 
     def make(saved_tile):

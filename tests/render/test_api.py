@@ -101,3 +101,18 @@ def test_a_stop_request_ends_the_render_with_the_samples_done():
     res = spectral.render("whitted", size=(64, 32), spp=64, threads=1, stop=stop, hook=hook)
     assert res.interrupted and res.signal == "stop"
     assert 0 < res.samples.max() < 64 and np.all(np.isfinite(res.xyz))
+
+
+def test_local_tiles_grow_with_the_image_and_the_image_does_not_depend_on_them():
+    from spectral.render.plan import LOCAL_TILES, TILE, local_tile
+
+    assert local_tile(64, 48, 2) == TILE                   # small: the old tile size
+    assert local_tile(512, 512, 2) == max(LOCAL_TILES)      # 16 tiles, 8 a thread
+    for w, h, threads in [(256, 256, 2), (640, 480, 4), (1920, 1080, 8), (100, 700, 1)]:
+        side = local_tile(w, h, threads)
+        if side != TILE:                                    # every thread has four tiles
+            assert -(-w // side) * -(-h // side) >= 4 * threads
+    scene = load_scene("whitted")
+    a, b = (spectral.render(scene, size=(160, 128), spp=3, threads=2, tile=t).xyz
+            for t in (32, 128))
+    np.testing.assert_array_equal(a, b)
