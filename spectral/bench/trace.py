@@ -1,8 +1,8 @@
 """``spectral bench [trace]``: the Whitted tracer on benchmark S1 and on a mesh scene.
 
-Prints seconds, camera samples per second and rays per second (camera + secondary + shadow)
-with 1 thread and with all threads, the scaling, and a comparison with the peers' figures of
-BENCHMARKS.md. With ``--peers`` it also runs Mitsuba 3 and LuxCoreRender on S1 through the
+Prints seconds, camera samples per second, rays per second (camera + secondary + shadow) and
+the cores kept busy (CPU time over wall time) with 1 thread and with all threads, the
+scaling, and a comparison with the peers' figures of BENCHMARKS.md. With ``--peers`` it also runs Mitsuba 3 and LuxCoreRender on S1 through the
 peer scripts of the peers folder (:mod:`spectral.bench.peers`) where their virtual
 environments exist, once before ours and once after, so the ratios come from one run.
 Timings are the median of ``--runs`` warm renders (kernels compiled and loaded before).
@@ -29,14 +29,16 @@ from spectral.scene import load_scene, read_scene_data
 
 
 def _time_render(scene, runs: int, **kw):
-
+    """Median wall seconds of ``runs`` renders, the last result, and the median of the
+    process's CPU seconds over wall seconds (how many cores were busy)."""
     render(scene, **{**kw, "size": (16, 16), "spp": 1})   # compile/load outside the timing
-    times, last = [], None
+    times, busy, last = [], [], None
     for _ in range(runs):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         last = render(scene, **kw)
         times.append(time.perf_counter() - t0)
-    return statistics.median(times), last
+        busy.append((time.process_time() - c0) / times[-1])
+    return statistics.median(times), last, statistics.median(busy)
 
 
 def mesh_scene(subdivisions: int = 6) -> dict:
@@ -142,13 +144,14 @@ def main(argv: list[str]) -> int:
                          ("mesh icosphere6 (81,920 tris)", load_scene(mesh_scene(6)))):
         for threads in sorted({1, n_all}):
             before = record.load()
-            t, res = _time_render(scene, a.runs, size=size, spp=a.spp, threads=threads)
+            t, res, busy = _time_render(scene, a.runs, size=size, spp=a.spp, threads=threads)
             record.measured("trace", f"ours {label}", threads, t, before,
-                            samples_per_s=samples / t, mrays_per_s=res.rays / t / 1e6)
+                            samples_per_s=samples / t, mrays_per_s=res.rays / t / 1e6,
+                            cores_busy=busy)
             rows[(label, threads)] = t
             print(f"{label:32s} threads={threads}  {t:7.3f} s  "
                   f"{samples / t / 1e6:6.2f} M samples/s  {res.rays / t / 1e6:6.2f} M rays/s  "
-                  f"({res.rays / samples:.2f} rays/sample)")
+                  f"({res.rays / samples:.2f} rays/sample, {busy:.2f} cores busy)")
         if n_all > 1:
             print(f"{'':32s} scaling {n_all} threads / 1: "
                   f"{rows[(label, 1)] / rows[(label, n_all)]:.2f}x (target >= 1.8x)")
