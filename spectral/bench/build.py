@@ -10,8 +10,6 @@ not read) beside Warp's ``wp.Mesh`` (its C++ builder), medians of ``--runs``, wi
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
 import numpy as np
 
@@ -23,15 +21,6 @@ def _parse(argv):
     p.add_argument("--subdivisions", type=int, nargs="+", default=[5, 6, 7])
     p.add_argument("--runs", type=int, default=3)
     return p.parse_args(argv)
-
-
-def _median_seconds(fn, runs: int):
-    times, out = [], None
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), out
 
 
 def main(argv: list[str]) -> int:
@@ -47,13 +36,13 @@ def main(argv: list[str]) -> int:
         mesh = trimesh.creation.icosphere(subdivisions=sub)
         V, F = np.asarray(mesh.vertices, np.float32), np.asarray(mesh.faces, np.int32)
         before = record.load()
-        ours, tree = _median_seconds(lambda: wide_bvh.build(V, F), a.runs)
+        ours, tree = record.median_seconds(lambda: wide_bvh.build(V, F), a.runs)
         record.measured("build", f"ours 4-wide BVH, {len(F)} triangles", 1, ours, before,
                         mtris_per_s=len(F) / ours / 1e6)
         pts = wp.array(V, dtype=wp.vec3, device="cpu")
         idx = wp.array(F.ravel(), dtype=int, device="cpu")
         before = record.load()
-        warp_s, _ = _median_seconds(lambda: wp.Mesh(points=pts, indices=idx), a.runs)
+        warp_s, _ = record.median_seconds(lambda: wp.Mesh(points=pts, indices=idx), a.runs)
         record.measured("build", f"wp.Mesh, {len(F)} triangles", None, warp_s, before,
                         mtris_per_s=len(F) / warp_s / 1e6)
         print(f"{len(F):>10,} {ours:>9.3f} s {tree.n_nodes:>8,} {tree.depth:>6} "

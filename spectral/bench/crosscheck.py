@@ -24,7 +24,6 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -140,12 +139,7 @@ def _median_render(data: dict, runs: int, **warm_up) -> tuple[float, object]:
     """Median seconds of ``runs`` renders of ``data`` (kernels compiled and loaded first by
     a small render with ``warm_up``), and the last result."""
     render(data, **warm_up)
-    times = []
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        res = render(data)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), res
+    return record.median_seconds(lambda: render(data), runs)
 
 
 def _around_mitsuba(data: dict, spp: int, runs: int, venv: str, ours):

@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import json
 import os
+import statistics
 import sys
+import time
 from contextlib import contextmanager
 
 _sink = None          # the stream JSON records go to, while --json is on
@@ -39,6 +41,16 @@ def measurement(bench: str, who: str, threads: int | None):
     yield rec
     rec["load_after"] = load()
     emit(rec)
+
+
+def median_seconds(fn, runs: int):
+    """Median wall seconds of ``runs`` calls of ``fn``, and the last call's result."""
+    times, out = [], None
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), out
 
 
 def measured(bench: str, who: str, threads: int | None, seconds: float, load_before: float,

@@ -2,9 +2,10 @@
 
 Prints seconds, camera samples per second, rays per second (camera + secondary + shadow) and
 the cores kept busy (CPU time over wall time) with 1 thread and with all threads, the
-scaling, and a comparison with the peers' figures of BENCHMARKS.md. With ``--peers`` it also runs Mitsuba 3 and LuxCoreRender on S1 through the
-peer scripts of the peers folder (:mod:`spectral.bench.peers`) where their virtual
-environments exist, once before ours and once after, so the ratios come from one run.
+scaling, and a comparison with the peers' figures of BENCHMARKS.md. With ``--peers`` it also
+runs Mitsuba 3 and LuxCoreRender on S1 through the peer scripts of the peers folder
+(:mod:`spectral.bench.peers`) where their virtual environments exist, once before ours and
+once after, so the ratios come from one run.
 Timings are the median of ``--runs`` warm renders (kernels compiled and loaded before).
 """
 

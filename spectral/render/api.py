@@ -65,7 +65,7 @@ def _check_size(s: dict, tile, spp_per_pass, photon_batch, executor, source: str
     for a photon track a float32 film per worker buffer and per unit in flight."""
     w, h = s["width"], s["height"]
     whitted, light = s["integrator"] in CAMERA_TRACK, s["integrator"] in PHOTON_MODE
-    side = tile or TILE
+    side = tile or TILE     # the smallest default tile: an upper bound on the units
     units = s["spp"] if s["integrator"] == "sppm" else 0
     if whitted:
         steps = -(-s["spp"] // spp_per_pass) if spp_per_pass else len(passes(s["spp"]))

@@ -111,7 +111,8 @@ class Runner:
             if t.name == "sppm":
                 bufs[track] = self._sppm.buffers()
             elif t.photons:
-                n = max(b - a for a, b in t.steps)
+                from kernels.light_trace import PHOTONS_PER_THREAD
+                n = -(-max(b - a for a, b in t.steps) // PHOTONS_PER_THREAD)   # threads
                 bufs[track] = (wp.zeros(plan.width * plan.height, dtype=wp.vec3, device=dev),
                                wp.zeros(n, dtype=int, device=dev))
             else:
