@@ -33,15 +33,28 @@ def peers_dir(option: str | None = None) -> Path | None:
         if candidate:
             p = Path(candidate).expanduser()
             return p if p.is_dir() else None
+    # beside the checkout this module runs from (an editable install), or beside the current
+    # folder's checkout (a package installed with `pip install .` runs from site-packages)
     checkout = Path(__file__).resolve().parents[2]   # spectral/bench/ → the repository
-    p = checkout.parent / "shared" / "peers"
-    return p if p.is_dir() else None
+    for root in (checkout, Path.cwd()):
+        p = root.parent / "shared" / "peers"
+        if p.is_dir():
+            return p
+    return None
 
 
-def not_available(name: str, venv: str, packages: str) -> str:
-    """The line a benchmark prints for a peer it could not run, with how to install it."""
-    return (f"{name} (side by side): not available (python3 -m venv {venv} && "
-            f"{venv}/bin/pip install {packages})")
+def not_available(name: str, venv: str, packages: str, script: str,
+                  folder: str | None = None) -> str:
+    """The line a benchmark prints for a peer it could not run: why, and what to do."""
+    where = peers_dir(folder)
+    if where is None or not (where / script).exists():
+        return (f"{name} (side by side): not run: its script {script} was not found (run from "
+                f"the checkout beside shared/peers, or set --peers-dir or ${ENV})")
+    if not (Path(venv).expanduser() / "bin" / "python").exists():
+        return (f"{name} (side by side): not available (python3 -m venv {venv} && "
+                f"{venv}/bin/pip install {packages})")
+    return (f"{name} (side by side): {where / script} ran but printed no figures "
+            f"(run it by hand with {venv}/bin/python to see why)")
 
 
 def _peer_stdout(script: str, args: list[str], venv: str, env: dict | None,

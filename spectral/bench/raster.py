@@ -210,7 +210,8 @@ def main(argv: list[str] | None = None) -> int:
         peer_runs = [r for r in peer_runs if r]
         if not peer_runs:
             print(not_available("OpenGL llvmpipe", "~/.venvs/peer-gl",
-                                "moderngl trimesh imageio numpy scipy"))
+                                "moderngl trimesh imageio numpy scipy", "mgl_anchor.py",
+                                a.peers_dir))
     _print_table(rows, a.size, peer_runs)
     if len(threads_list) > 1:
         _print_scaling(rows, a.names, all_threads)

@@ -146,7 +146,7 @@ def main(argv: list[str]) -> int:
                  for n in (1, n_all))
     if a.peers:
         peer_runs.append(run_embree(a))
-        _embree(peer_runs, one, many)
+        _embree(peer_runs, one, many, a.peers_dir)
     _quoted(one, many)
     return 0
 
@@ -177,11 +177,12 @@ def run_embree(a) -> dict | None:
     return out
 
 
-def _embree(runs: list, one: float, many: float) -> None:
+def _embree(runs: list, one: float, many: float, folder: str | None) -> None:
     """Embree's rates from its runs before and after ours (their median) beside ours."""
     runs = [r for r in runs if r]
     if not runs:
-        print(not_available("Embree 4", "~/.venvs/peer-ray", "embreex trimesh warp-lang numpy"))
+        print(not_available("Embree 4", "~/.venvs/peer-ray", "embreex trimesh warp-lang numpy",
+                            "bench_rays.py", folder))
         return
     for threads in (1, 2):
         got = [r[threads] for r in runs]

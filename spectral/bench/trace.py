@@ -109,10 +109,10 @@ def _peers(a, ours: float, samples: int, runs: list[dict]) -> None:
     if not a.peers:
         return
     print("  in this run, before and after ours (median of their medians):")
-    for name, _, _, venv, pkgs in S1_PEERS:
+    for name, script, _, venv, pkgs in S1_PEERS:
         got = [r[name] for r in runs if r.get(name) is not None]
         if not got:
-            print("  " + not_available(name, venv, pkgs))
+            print("  " + not_available(name, venv, pkgs, script, a.peers_dir))
             continue
         sec = statistics.median(got)
         print(f"  {name:30s} {sec:6.2f} s   ratio {sec / ours:5.2f}   "

@@ -20,7 +20,7 @@ def test_a_missing_peer_is_said_not_failed(tmp_path, capsys):
     assert rays.main(["--rays", "2000", "--runs", "1", "--subdivisions", "2", "--peers",
                       "--peers-dir", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "Embree 4 (side by side): not available" in out
+    assert "Embree 4 (side by side): not run: its script bench_rays.py was not found" in out
     # both mesh structures, on random and on camera rays, agreeing on every ray
     for rays_kind in ("random rays", "camera rays"):
         assert rays_kind in out
@@ -36,7 +36,7 @@ def test_missing_raster_and_s1_peers_are_said_not_failed(tmp_path, capsys):
     assert raster.main(["--meshes", "ico6", "--frames", "1", "--size", "32", "--peers",
                         "--peers-dir", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "OpenGL llvmpipe (side by side): not available" in out
+    assert "OpenGL llvmpipe (side by side): not run: its script mgl_anchor.py" in out
     a = SimpleNamespace(size=32, spp=1, peers_dir=str(tmp_path))
     assert trace.run_s1_peers(a) == {name: None for name, *_ in trace.S1_PEERS}
 
@@ -69,7 +69,7 @@ def test_s1_peers_print_this_runs_median_or_say_they_are_missing(capsys):
 
     from spectral.bench import trace
 
-    a = SimpleNamespace(peers=True)
+    a = SimpleNamespace(peers=True, peers_dir=None)
     runs = [{"Mitsuba 3 llvm_ad_spectral": 0.4, "LuxCoreRender PATHCPU": None},
             {"Mitsuba 3 llvm_ad_spectral": 0.6, "LuxCoreRender PATHCPU": None}]
     trace._peers(a, 1.0, 512 * 512 * 16, runs)
@@ -78,3 +78,32 @@ def test_s1_peers_print_this_runs_median_or_say_they_are_missing(capsys):
                 and "in this run" not in ln and "(0.40" in ln)
     assert "0.50 s" in line and "ratio  0.50" in line
     assert "LuxCoreRender PATHCPU (side by side): not available" in out
+
+
+def test_a_peer_not_run_says_which_step_is_missing(tmp_path):
+    from spectral.bench.peers import not_available
+
+    args = ("Embree 4", str(tmp_path / "venv"), "embreex", "bench_rays.py", str(tmp_path))
+    assert "its script bench_rays.py was not found" in not_available(*args)
+    (tmp_path / "bench_rays.py").write_text("print('no figures')\n")
+    line = not_available(*args)
+    assert "not available" in line and "pip install embreex" in line
+    (tmp_path / "venv" / "bin").mkdir(parents=True)
+    (tmp_path / "venv" / "bin" / "python").write_text("")
+    assert "ran but printed no figures" in not_available(*args)
+
+
+def test_peer_scripts_are_found_beside_the_current_folders_checkout(tmp_path, monkeypatch):
+    """A package installed with ``pip install .`` runs from site-packages, not the checkout:
+    the scripts are then looked for beside the folder it is run from."""
+    from spectral.bench import peers
+
+    (tmp_path / "shared" / "peers").mkdir(parents=True)
+    (tmp_path / "repo").mkdir()
+    monkeypatch.delenv(peers.ENV, raising=False)
+    site = tmp_path / "lib" / "site-packages"
+    monkeypatch.setattr(peers, "__file__", str(site / "spectral" / "bench" / "peers.py"))
+    monkeypatch.chdir(tmp_path / "repo")
+    assert peers.peers_dir() == tmp_path / "shared" / "peers"
+    monkeypatch.chdir(tmp_path)
+    assert peers.peers_dir() is None
