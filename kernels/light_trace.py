@@ -24,7 +24,7 @@ import warp as wp
 from kernels.camera import concentric_disk
 from kernels.codes import (BEAM_SLIT, CAMERA_ORTHOGRAPHIC, CAMERA_THIN_LENS, LIGHT_BEAM,
                            LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_RECT, LIGHT_SPHERE,
-                           LIGHT_SPOT, N_HERO, PHOTONS_ALL, PHOTONS_CAUSTIC)
+                           GUIDE_CELLS, LIGHT_SPOT, N_HERO, PHOTONS_ALL, PHOTONS_CAUSTIC)
 from kernels.interface import (BRANCH_REFLECTED, BRANCH_TRANSMITTED, SurfaceEvent,
                                follow_event, surface_event)
 from kernels.polarisation import frame_for
@@ -47,17 +47,22 @@ PHOTONS_PER_THREAD = wp.constant(16)  # consecutive photons one thread of trace_
 
 
 @wp.func
-def sample_bin(cdf: wp.array2d(dtype=float), row: int, u: float):
-    """λ from a light's CDF over 1 nm bins by binary search: (λ, pdf per nm)."""
-    lo = int(0)
-    hi = int(N_LAMBDA - 1)
-    for _k in range(10):
-        if hi - lo > 1:
-            mid = (lo + hi) / 2
-            if cdf[row, mid] <= u:
-                lo = mid
-            else:
-                hi = mid
+def find_bin(cdf: wp.array2d(dtype=float), guide: wp.array2d(dtype=wp.int32), row: int,
+             u: float) -> int:
+    """The last bin lo ≤ N_LAMBDA − 2 with cdf[lo] ≤ u (0 if none): the bin a binary search
+    finds, reached from the guide table's start for u's cell by steps forward."""
+    g = wp.min(int(u * float(GUIDE_CELLS)), GUIDE_CELLS - 1)
+    lo = int(guide[row, wp.max(g, 0)])
+    while lo < N_LAMBDA - 2 and cdf[row, lo + 1] <= u:
+        lo += 1
+    return lo
+
+
+@wp.func
+def sample_bin(cdf: wp.array2d(dtype=float), guide: wp.array2d(dtype=wp.int32), row: int,
+               u: float):
+    """λ from a light's CDF over 1 nm bins: (λ, pdf per nm)."""
+    lo = find_bin(cdf, guide, row, u)
     c0 = cdf[row, lo]
     width = cdf[row, lo + 1] - c0
     if width <= 0.0:
@@ -71,7 +76,7 @@ def sample_photon_wavelengths(sc: SceneK, light: int, u: float) -> Wavelengths:
     lam = wp.vec4(0.0)
     pdf = wp.vec4(0.0)
     for i in range(N_HERO):
-        l, p = sample_bin(sc.light_cdf, light, companion_u(u, i))
+        l, p = sample_bin(sc.light_cdf, sc.light_guide, light, companion_u(u, i))
         lam[i] = l
         pdf[i] = p
     return make_wavelengths(lam, pdf)

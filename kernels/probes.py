@@ -5,6 +5,7 @@ import warp as wp
 from kernels.bsdf import lobe_albedos, sample_smooth, smooth_f, smooth_pdf
 from kernels.geometry import hit_lens, hit_prism, hit_sphere, no_hit
 from kernels.interface import SurfaceEvent, follow_event, surface_event
+from kernels.light_trace import find_bin
 from kernels.optics import fresnel_conductor, fresnel_dielectric, ior_at, refract_dir
 from kernels.rng import event_dims, event_rand, light_index
 from kernels.ray_query import intersect_scene
@@ -183,3 +184,10 @@ def probe_smooth(m: MaterialK, C: wp.vec4, ns: wp.vec3, wo: wp.vec3,
         weight[i] = smooth_f(m, C, ns, w, wo) * (wp.max(wp.dot(ns, w), 0.0) / pdf)
     f_in[i] = smooth_f(m, C, ns, wi_in[i], wo)
     pdf_in[i] = smooth_pdf(m, q, ns, wi_in[i], wo)
+
+
+@wp.kernel
+def probe_find_bin(cdf: wp.array2d(dtype=float), guide: wp.array2d(dtype=wp.int32), row: int,
+                   u: wp.array(dtype=float), lo: wp.array(dtype=int)):
+    i = wp.tid()
+    lo[i] = find_bin(cdf, guide, row, u[i])

@@ -160,4 +160,5 @@ class SceneK:
     # Forward tracing: per-light wavelength CDFs (rows of 471 values over 1 nm bins) and the
     # power-weighted CDF for choosing a light.
     light_cdf: wp.array2d(dtype=float)
+    light_guide: wp.array2d(dtype=wp.int32)  # per light and cell of u: where its search starts
     light_pick: wp.array(dtype=float)

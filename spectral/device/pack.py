@@ -23,8 +23,8 @@ from kernels import structs as K
 from spectral.device.assets import read_image
 from spectral.device.meshes import pack_meshes
 from spectral.device.runtime import wp
-from spectral.device.tables import (SpectrumTableBuilder, image_tables, photon_power,
-                                    light_sampling_tables)
+from spectral.device.tables import (SpectrumTableBuilder, guide_table, image_tables,
+                                    light_sampling_tables, photon_power)
 from spectral.errors import SceneError
 from spectral.geometry.camera import camera_frame
 from spectral.geometry.shapes import frame_from_normal, shape_type
@@ -313,6 +313,8 @@ def pack_scene(loaded: LoadedScene, *, device: str = "cpu", width: int | None = 
     cdfs, pick = light_sampling_tables(pk.spectra.rows, lights, list(model.lights),
                                        delta_photons, sun_area)
     sc.light_cdf = wp.array(cdfs, dtype=float, device=device)   # float64 in the twin
+    sc.light_guide = wp.array(guide_table(sc.light_cdf.numpy(), C.GUIDE_CELLS),
+                              dtype=wp.int32, device=device)
     sc.light_pick = wp.array(pick, dtype=float, device=device)
     geo.shapes = wp.array(shapes or [K.ShapeK()], dtype=K.ShapeK, device=device)
     geo.n_shapes = len(shapes)
