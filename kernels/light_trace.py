@@ -332,7 +332,7 @@ def trace_photon(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), k: int
     L = sc.lights[li]
     o, d, g = emit_photon(L, rand01(sc.seed, k, PHOTON_EMIT, 1),
                           rand01(sc.seed, k, PHOTON_EMIT, 2), rand01(sc.seed, k, PHOTON_EMIT, 3),
-                          rand01(sc.seed, k, PHOTON_EMIT, 4), sc.geo.unit_roundoff)
+                          rand01(sc.seed, k, PHOTON_EMIT, 4), float(sc.geo.unit_roundoff))
     wl = sample_photon_wavelengths(sc, li, (float(k % 65536)
                                             + rand01(sc.seed, k, PHOTON_EMIT, 5)) / 65536.0)
     S = spectrum4(sc.spectra, L.spectrum, wl.lam)

@@ -176,7 +176,7 @@ def sppm_photon(sc: SceneK, k: int, n_total: int, lam: wp.vec4, pdf: wp.vec4, gr
                           event_rand(sc.seed, k, PHOTON_SLOT, STREAM_EMIT, 0, 2),
                           event_rand(sc.seed, k, PHOTON_SLOT, STREAM_EMIT, 0, 3),
                           event_rand(sc.seed, k, PHOTON_SLOT, STREAM_EMIT, 0, 4),
-                          sc.geo.unit_roundoff)
+                          float(sc.geo.unit_roundoff))
     wl = make_wavelengths(lam, pdf)
     w = spectrum4(sc.spectra, L.spectrum, lam) * (g * L.scale / (p_light * float(n_total)))
     w_start = max4(w)

@@ -137,7 +137,7 @@ def mesh_hit(geo: GeometryK, o: wp.vec3, d: wp.vec3, tmax: float, best: Hit) -> 
     p2 = m.pts[i2]
     # the point from the barycentrics, and its error (pbrt-v4 §6.8.6: γ7 of the terms)
     h.p = u * p0 + v * p1 + w * p2
-    h.err = gamma(7.0, geo.unit_roundoff) * (abs3(u * p0) + abs3(v * p1) + abs3(w * p2))
+    h.err = gamma(7.0, float(geo.unit_roundoff)) * (abs3(u * p0) + abs3(v * p1) + abs3(w * p2))
     h.ng = wp.normalize(wp.vec3(q.normal))
     h.ns = h.ng
     if (m.face_flags[f] & FACE_SMOOTH) != 0:
@@ -200,7 +200,7 @@ def intersect_scene(geo: GeometryK, o: wp.vec3, d: wp.vec3, tmax: float) -> Hit:
     if geo.has_mesh != 0:
         best = mesh_hit(geo, o, d, best.t, best)
     if best.found == 0 and i >= 0:
-        best = shape_hit(geo.shapes[i], o, d, geo.unit_roundoff)
+        best = shape_hit(geo.shapes[i], o, d, float(geo.unit_roundoff))
     return best
 
 

@@ -116,13 +116,15 @@ class GeometryK:
     """What a ray query reads, apart from the rest of the scene: a function the compiler
     keeps out of line copies its struct arguments at every call, so the closest-hit query
     takes this (about 130 bytes; the mesh's arrays sit behind a one-element array) and not
-    the whole scene (over a kilobyte)."""
+    the whole scene (over a kilobyte). It is 128 bytes in both precisions (u is held in
+    float64): at 124 bytes the copy was made by two overlapping 64-byte moves, and reading
+    it back stalled on store forwarding at every call."""
 
     shapes: wp.array(dtype=ShapeK)
     n_shapes: int
     has_mesh: int
     meshes: wp.array(dtype=MeshK)      # one element (a stand-in when has_mesh is 0)
-    unit_roundoff: float               # u of the working precision: 2^-24, or 2^-53
+    unit_roundoff: wp.float64          # u of the working precision: 2^-24, or 2^-53 (exact)
 
 
 @wp.struct

@@ -17,6 +17,10 @@ def test_the_ray_queries_struct_is_a_fraction_of_the_scenes():
     assert geo <= 160 and scene >= 4 * geo
 
 
+def test_the_ray_queries_struct_is_copied_in_whole_64_byte_moves():
+    assert ctypes.sizeof(K.GeometryK.ctype) % 64 == 0
+
+
 def test_the_ray_queries_take_the_geometry_not_the_scene():
     for fn in (RQ.intersect_scene, RQ.occluded, RQ.mesh_hit):
         params = inspect.signature(fn.func).parameters
