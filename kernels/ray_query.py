@@ -194,14 +194,18 @@ def intersect_scene(geo: GeometryK, o: wp.vec3, d: wp.vec3, tmax: float) -> Hit:
     :class:`kernels.structs.GeometryK`). Shapes are tested for distance only; the normal
     and uv are computed once, for the closest."""
     t, i = nearest_shape(geo.shapes, geo.n_shapes, o, d, tmax)
-    best = Hit()
-    best.found = 0
-    best.t = t
+    none = Hit()
+    none.found = 0
+    none.t = t
+    # each answer is returned where it is made: a Hit reassigned inside an `if` is copied
+    # whole at the join, just after its fields were stored, which stalls store forwarding
     if geo.has_mesh != 0:
-        best = mesh_hit(geo, o, d, best.t, best)
-    if best.found == 0 and i >= 0:
-        best = shape_hit(geo.shapes[i], o, d, float(geo.unit_roundoff))
-    return best
+        hm = mesh_hit(geo, o, d, t, none)
+        if hm.found != 0:
+            return hm
+    if i >= 0:
+        return shape_hit(geo.shapes[i], o, d, float(geo.unit_roundoff))
+    return none
 
 
 @wp.func
