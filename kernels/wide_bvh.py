@@ -176,14 +176,9 @@ def wide_closest(bvh: WideBVHK, o: wp.vec3f, d: wp.vec3f, tmax: wp.float32) -> W
     ray = woop_ray(o, d)
     si = stack_i()
     sf = stack_f()
-    si[0] = 0
-    sf[0] = wp.float32(0.0)
-    sp = int(1)
-    while sp > 0:
-        sp -= 1
-        node = si[sp]
-        if sf[sp] > h.t:
-            continue
+    sp = int(0)
+    node = int(0)  # the root; it is never pushed, so 0 also means "nothing popped"
+    while True:
         if node < 0:
             block = -node - 1
             t, w0, w1 = leaf_t(bvh, block, ray)
@@ -194,27 +189,44 @@ def wide_closest(bvh: WideBVHK, o: wp.vec3f, d: wp.vec3f, tmax: wp.float32) -> W
                 best_lane = wp.where(closer, k, best_lane)
                 best_w0 = wp.where(closer, w0[k], best_w0)
                 best_w1 = wp.where(closer, w1[k], best_w1)
-            continue
-        tn = enter_children(bvh, node, o, inv, h.t)
-        kids = bvh.children[node]
-        # push the entered children without branches (the lanes' outcomes are unpredictable
-        # for incoherent rays), then swap the nearest to the top so that it pops first
-        base = sp
-        top = sp
-        for k in range(4):
-            si[sp] = kids[k]
-            sf[sp] = tn[k]
-            hit = int(tn[k] < inf)
-            top = wp.where(hit != 0 and tn[k] < sf[top], sp, top)
-            sp += hit
-        if sp - base > 1:
-            last = sp - 1
-            ti = si[top]
-            tf = sf[top]
-            si[top] = si[last]
-            sf[top] = sf[last]
-            si[last] = ti
-            sf[last] = tf
+        else:
+            tn = enter_children(bvh, node, o, inv, h.t)
+            kids = bvh.children[node]
+            # the nearest entered child (the first of equals) is visited next without the
+            # stack; where there are others, all are pushed without branches (the lanes'
+            # outcomes are unpredictable for incoherent rays) and the nearest's slot takes
+            # the last of them
+            near = int(0)
+            tnear = inf
+            for k in range(4):
+                closer = tn[k] < tnear
+                near = wp.where(closer, k, near)
+                tnear = wp.where(closer, tn[k], tnear)
+            if tnear < inf:
+                base = sp
+                for k in range(4):
+                    si[sp] = kids[k]
+                    sf[sp] = tn[k]
+                    sp += int(tn[k] < inf)
+                if sp - base > 1:
+                    top = base
+                    for k in range(4):  # the nearest's slot: the entered children before it
+                        top += int(k < near and tn[k] < inf)
+                    si[top] = si[sp - 1]
+                    sf[top] = sf[sp - 1]
+                sp -= 1
+                if not (tnear > h.t):
+                    node = kids[near]
+                    continue
+        # pop the next node that is not beyond the closest hit
+        node = int(0)
+        while sp > 0:
+            sp -= 1
+            if not (sf[sp] > h.t):
+                node = si[sp]
+                break
+        if node == 0:
+            break
     if best_block >= 0:
         h = lane_hit(bvh, best_block, best_lane, h.t, best_w0, best_w1)
     return h
