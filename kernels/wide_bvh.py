@@ -3,9 +3,9 @@
 A node stores its four children's boxes per axis in ``vec4`` rows, so the slab test of one
 ray against four boxes is a few vector operations (the near and far planes are picked per
 axis by the sign of the direction, which also rejects the empty slots: lo = +inf, hi = −inf).
-The entered children are pushed without branches (a random ray's outcomes are unpredictable)
-with the nearest on top, each with its entry distance, and a popped node farther than the
-closest hit so far is skipped. A leaf is one block of four triangles tested together, in
+The nearest entered child is visited next, without a trip through the stack; the others
+are pushed without branches (a random ray's outcomes are unpredictable), each with its entry
+distance, and a popped node farther than the closest hit so far is skipped. A leaf is one block of four triangles tested together, in
 vector lanes, by the watertight test of Woop, Benthin and Wald (2013). The arrays are
 float32 whatever the working precision (the float64 twin keeps ``wp.vec4f``), like Warp's
 own BVH.
