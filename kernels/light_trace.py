@@ -269,66 +269,10 @@ def photon_stokes(sc: SceneK, ev: SurfaceEvent, material: int, which: int, q: fl
 
 
 @wp.func
-def trace_photon_path(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), o0: wp.vec3,
-                      d0: wp.vec3, w0: wp.vec4, wl0: Wavelengths, k: int, direct: int) -> int:
-    """Follow photon k from o0 along d0, splatting at each diffuse or glossy surface it
-    meets (the first one too where ``direct`` is 1); the rays cast."""
-    o = o0
-    d = d0
-    w = w0
-    wl = wl0
-    lam = wl.lam
-    w_start = max4(w0)
-    media = wp.vec4i(-1, -1, -1, -1)  # photons start in the vacuum around everything
-    mc = int(0)
-    rays = int(0)
-    S = unpolarised_rows(w0)          # polarised mode: the sources emit unpolarised light
-    x = frame_for(d0, wp.vec3(0.0, 1.0, 0.0))
-    for depth in range(sc.max_depth + 1):
-        hit = intersect_scene(sc.geo, o, d, 1.0e30)
-        rays += 1
-        if hit.found == 0 or hit.light >= 0:
-            return rays
-        cur = medium_top(media, mc)
-        att = absorption4(sc, cur, lam, hit.t)
-        w = wp.cw_mul(w, att)
-        if sc.polarised != 0:
-            S = scale_rows(S, att)
-        m = sc.materials[hit.material]
-        # The branch factors of the surface event (thr = 1 on the wavelengths still carried)
-        # are the probabilities of its events, one chosen by their mean over λ.
-        ev = surface_event(sc, hit, d, media, mc, wl, carried_unit(wl), sc.seed, k, PHOTON_SAMPLE, depth,
-                           1)
-        if (m.kd > 0.0 or m.ks > 0.0 or m.retro > 0.0) and (direct != 0 or depth > 0):
-            rays += deposit(sc, cam, film, m, hit.p, hit.err, ev.ng, ev.ns, -d, hit.uv, lam, w,
-                            rand01(sc.seed, k, PHOTON_BOUNCE + depth, PHOTON_LENS_U),
-                            rand01(sc.seed, k, PHOTON_BOUNCE + depth, PHOTON_LENS_V))
-        d_in = d
-        which, q, o, d, w, media, mc, wl_next = follow_event(
-            ev, w, wl, media, mc, rand01(sc.seed, k, PHOTON_BOUNCE + depth, 0))
-        if which == 0:
-            return rays  # absorbed, or ended at a diffuse surface (diffuse lit only by lights)
-        if sc.polarised != 0:
-            S, x = photon_stokes(sc, ev, hit.material, which, q, d_in, d, S, x, wl)
-            w = weights_of(S)
-        wl = wl_next
-        if depth >= 3:
-            q_rr = wp.clamp(max4(w) / wp.max(w_start, 1.0e-30), 0.05, 1.0)
-            if rand01(sc.seed, k, PHOTON_BOUNCE + depth, 1) >= q_rr:
-                return rays
-            w = w / q_rr
-            S = S * (1.0 / q_rr)
-    return rays
-
-
-@wp.func
-def trace_photon(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), k: int,
-                 n_total: int, mode: int) -> int:
-    """Photon k of n_total: emitted from a light chosen by power, followed and splatted; the
-    rays cast."""
+def new_photon(sc: SceneK, k: int, n_total: int, mode: int):
+    """Photon k of n_total, emitted from a light chosen by power: whether there is one, its
+    origin, direction, weights and wavelengths, and whether it splats at its first surface."""
     li, p_light = choose_light(sc, rand01(sc.seed, k, PHOTON_EMIT, 0))
-    if p_light <= 0.0:
-        return 0
     L = sc.lights[li]
     o, d, g = emit_photon(L, rand01(sc.seed, k, PHOTON_EMIT, 1),
                           rand01(sc.seed, k, PHOTON_EMIT, 2), rand01(sc.seed, k, PHOTON_EMIT, 3),
@@ -343,7 +287,61 @@ def trace_photon(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), k: int
     # What a camera integrator beside this track does not see directly, photons splat at
     # once: everything (light alone), or a beam, which Whitted does not shade ("both").
     direct = int(mode == PHOTONS_ALL or (mode == PHOTONS_CAUSTIC and L.kind == LIGHT_BEAM))
-    return trace_photon_path(sc, cam, film, o, d, w, wl, k, direct)
+    return p_light > 0.0, o, d, w, wl, direct
+
+
+@wp.func
+def trace_photon_range(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), k0: int,
+                       k1: int, n_total: int, mode: int) -> int:
+    """Follow photons [k0, k1) of n_total, each splatting at every diffuse or glossy surface
+    it meets (the first one too where it is ``direct``); the rays cast. The photon loop is
+    in here, with the bounces: the compiler keeps this function out of line, so it takes the
+    scene struct by value once per batch, not once per photon."""
+    rays = int(0)
+    for k in range(k0, k1):
+        ok, o, d, w, wl, direct = new_photon(sc, k, n_total, mode)
+        if not ok:
+            continue
+        lam = wl.lam
+        w_start = max4(w)
+        media = wp.vec4i(-1, -1, -1, -1)  # photons start in the vacuum around everything
+        mc = int(0)
+        S = unpolarised_rows(w)           # polarised mode: the sources emit unpolarised light
+        x = frame_for(d, wp.vec3(0.0, 1.0, 0.0))
+        for depth in range(sc.max_depth + 1):
+            hit = intersect_scene(sc.geo, o, d, 1.0e30)
+            rays += 1
+            if hit.found == 0 or hit.light >= 0:
+                break
+            att = absorption4(sc, medium_top(media, mc), lam, hit.t)
+            w = wp.cw_mul(w, att)
+            if sc.polarised != 0:
+                S = scale_rows(S, att)
+            m = sc.materials[hit.material]
+            # The branch factors of the surface event (thr = 1 on the wavelengths still
+            # carried) are the probabilities of its events, one chosen by their mean over λ.
+            ev = surface_event(sc, hit, d, media, mc, wl, carried_unit(wl), sc.seed, k,
+                               PHOTON_SAMPLE, depth, 1)
+            if (m.kd > 0.0 or m.ks > 0.0 or m.retro > 0.0) and (direct != 0 or depth > 0):
+                rays += deposit(sc, cam, film, m, hit.p, hit.err, ev.ng, ev.ns, -d, hit.uv, lam,
+                                w, rand01(sc.seed, k, PHOTON_BOUNCE + depth, PHOTON_LENS_U),
+                                rand01(sc.seed, k, PHOTON_BOUNCE + depth, PHOTON_LENS_V))
+            d_in = d
+            which, q, o, d, w, media, mc, wl_next = follow_event(
+                ev, w, wl, media, mc, rand01(sc.seed, k, PHOTON_BOUNCE + depth, 0))
+            if which == 0:
+                break  # absorbed, or ended at a diffuse surface (diffuse lit only by lights)
+            if sc.polarised != 0:
+                S, x = photon_stokes(sc, ev, hit.material, which, q, d_in, d, S, x, wl)
+                w = weights_of(S)
+            wl = wl_next
+            if depth >= 3:
+                q_rr = wp.clamp(max4(w) / wp.max(w_start, 1.0e-30), 0.05, 1.0)
+                if rand01(sc.seed, k, PHOTON_BOUNCE + depth, 1) >= q_rr:
+                    break
+                w = w / q_rr
+                S = S * (1.0 / q_rr)
+    return rays
 
 
 @wp.kernel
@@ -354,7 +352,5 @@ def trace_photons(sc: SceneK, cam: CameraK, first: int, last: int, n_total: int,
     one-core launch splats them in the same order as one per thread)."""
     tid = wp.tid()
     k0 = first + tid * PHOTONS_PER_THREAD
-    rays = int(0)
-    for k in range(k0, wp.min(k0 + PHOTONS_PER_THREAD, last)):
-        rays += trace_photon(sc, cam, film, k, n_total, mode)
-    out_rays[tid] = rays
+    out_rays[tid] = trace_photon_range(sc, cam, film, k0, wp.min(k0 + PHOTONS_PER_THREAD, last),
+                                       n_total, mode)
