@@ -162,13 +162,39 @@ def lane_hit(bvh: WideBVHK, block: int, lane: int, t: wp.float32, w0: wp.float32
 
 
 @wp.func
+def closer_in_leaf(bvh: WideBVHK, block: int, ray: WoopRay, t_best: wp.float32, best_block: int,
+                   best_lane: int, best_w0: wp.float32, best_w1: wp.float32):
+    """The closest hit so far, updated by the leaf block's four triangles (without branches,
+    as the pushes): its t, block, lane and barycentric weights."""
+    t, w0, w1 = leaf_t(bvh, block, ray)
+    for k in range(4):
+        closer = t[k] > wp.float32(0.0) and t[k] < t_best
+        t_best = wp.where(closer, t[k], t_best)
+        best_block = wp.where(closer, block, best_block)
+        best_lane = wp.where(closer, k, best_lane)
+        best_w0 = wp.where(closer, w0[k], best_w0)
+        best_w1 = wp.where(closer, w1[k], best_w1)
+    return t_best, best_block, best_lane, best_w0, best_w1
+
+
+@wp.func
+def nearest_lane(tn: wp.vec4f):
+    """The lane of the smallest entry distance (the first of equals) and that distance."""
+    near = int(0)
+    tnear = tn[0]
+    for k in range(1, 4):
+        closer = tn[k] < tnear
+        near = wp.where(closer, k, near)
+        tnear = wp.where(closer, tn[k], tnear)
+    return near, tnear
+
+
+@wp.func
 def wide_closest(bvh: WideBVHK, o: wp.vec3f, d: wp.vec3f, tmax: wp.float32) -> WideHit:
     """The closest triangle hit at 0 < t < tmax (face −1 if none)."""
     inv = wp.vec3f(safe_inverse(d[0]), safe_inverse(d[1]), safe_inverse(d[2]))
     inf = wp.float32(3.4e38)
-    h = WideHit()
-    h.face = -1
-    h.t = tmax
+    t_best = tmax
     best_block = int(-1)
     best_lane = int(0)
     best_w0 = wp.float32(0.0)
@@ -180,28 +206,16 @@ def wide_closest(bvh: WideBVHK, o: wp.vec3f, d: wp.vec3f, tmax: wp.float32) -> W
     node = int(0)  # the root; it is never pushed, so 0 also means "nothing popped"
     while True:
         if node < 0:
-            block = -node - 1
-            t, w0, w1 = leaf_t(bvh, block, ray)
-            for k in range(4):  # without branches, as the pushes
-                closer = t[k] > wp.float32(0.0) and t[k] < h.t
-                h.t = wp.where(closer, t[k], h.t)
-                best_block = wp.where(closer, block, best_block)
-                best_lane = wp.where(closer, k, best_lane)
-                best_w0 = wp.where(closer, w0[k], best_w0)
-                best_w1 = wp.where(closer, w1[k], best_w1)
+            t_best, best_block, best_lane, best_w0, best_w1 = closer_in_leaf(
+                bvh, -node - 1, ray, t_best, best_block, best_lane, best_w0, best_w1)
         else:
-            tn = enter_children(bvh, node, o, inv, h.t)
+            tn = enter_children(bvh, node, o, inv, t_best)
             kids = bvh.children[node]
             # the nearest entered child (the first of equals) is visited next without the
             # stack; where there are others, all are pushed without branches (the lanes'
             # outcomes are unpredictable for incoherent rays) and the nearest's slot takes
             # the last of them
-            near = int(0)
-            tnear = inf
-            for k in range(4):
-                closer = tn[k] < tnear
-                near = wp.where(closer, k, near)
-                tnear = wp.where(closer, tn[k], tnear)
+            near, tnear = nearest_lane(tn)
             if tnear < inf:
                 base = sp
                 for k in range(4):
@@ -215,20 +229,23 @@ def wide_closest(bvh: WideBVHK, o: wp.vec3f, d: wp.vec3f, tmax: wp.float32) -> W
                     si[top] = si[sp - 1]
                     sf[top] = sf[sp - 1]
                 sp -= 1
-                if not (tnear > h.t):
+                if not (tnear > t_best):
                     node = kids[near]
                     continue
         # pop the next node that is not beyond the closest hit
         node = int(0)
         while sp > 0:
             sp -= 1
-            if not (sf[sp] > h.t):
+            if not (sf[sp] > t_best):
                 node = si[sp]
                 break
         if node == 0:
             break
     if best_block >= 0:
-        h = lane_hit(bvh, best_block, best_lane, h.t, best_w0, best_w1)
+        return lane_hit(bvh, best_block, best_lane, t_best, best_w0, best_w1)
+    h = WideHit()
+    h.face = -1
+    h.t = t_best
     return h
 
 
