@@ -163,50 +163,61 @@ def gather(sc: SceneK, vps: wp.array(dtype=VisiblePoint), grid: wp.uint64, r_max
 
 
 @wp.func
-def sppm_photon(sc: SceneK, k: int, n_total: int, lam: wp.vec4, pdf: wp.vec4, grid: wp.uint64,
-                r_max: float, vps: wp.array(dtype=VisiblePoint),
-                film: wp.array(dtype=wp.vec3)) -> int:
-    """Photon k of the pass's n_total, through every event (smooth lobes too), gathered at
-    the visible points after its first event; the rays cast."""
+def sppm_emit(sc: SceneK, k: int, n_total: int, lam: wp.vec4):
+    """Photon k of the pass's n_total from a light chosen by power: whether there is one,
+    its origin, direction and weights."""
     li, p_light = choose_light(sc, event_rand(sc.seed, k, PHOTON_SLOT, STREAM_EMIT, 0, 0))
-    if p_light <= 0.0:
-        return 0
     L = sc.lights[li]
     o, d, g = emit_photon(L, event_rand(sc.seed, k, PHOTON_SLOT, STREAM_EMIT, 0, 1),
                           event_rand(sc.seed, k, PHOTON_SLOT, STREAM_EMIT, 0, 2),
                           event_rand(sc.seed, k, PHOTON_SLOT, STREAM_EMIT, 0, 3),
                           event_rand(sc.seed, k, PHOTON_SLOT, STREAM_EMIT, 0, 4),
                           float(sc.geo.unit_roundoff))
-    wl = make_wavelengths(lam, pdf)
     w = spectrum4(sc.spectra, L.spectrum, lam) * (g * L.scale / (p_light * float(n_total)))
-    w_start = max4(w)
-    media = wp.vec4i(-1, -1, -1, -1)
-    count = int(0)
+    return p_light > 0.0, o, d, w
+
+
+@wp.func
+def sppm_photon_range(sc: SceneK, k0: int, k1: int, n_total: int, lam: wp.vec4, pdf: wp.vec4,
+                      grid: wp.uint64, r_max: float, vps: wp.array(dtype=VisiblePoint),
+                      film: wp.array(dtype=wp.vec3)) -> int:
+    """Photons [k0, k1) of the pass's n_total, each through every event (smooth lobes too),
+    gathered at the visible points after its first event; the rays cast. The photon loop is
+    in here (as :func:`kernels.light_trace.trace_photon_range`): the scene struct is copied
+    once per batch."""
     rays = int(0)
-    for depth in range(sc.max_depth + 1):
-        hit, w, _escaped = next_hit(sc, o, d, media, count, w, wl.lam)
-        rays += 1
-        if hit.found == 0 or hit.light >= 0:
-            break
-        branch = depth + 1
-        ev = surface_event(sc, hit, d, media, count, wl, carried_unit(wl), sc.seed, k,
-                           PHOTON_SLOT, branch, 1)
-        m, C, q, q_smooth, q_total = surface_albedos(sc, hit, ev, wl)
-        if q_smooth > 0.0 and depth > 0:
-            gather(sc, vps, grid, r_max, hit.p, ev.ng, d, w, wl, film)
-        if q_total <= 0.0:
-            break
-        alive, o, d, w, media, count, wl, _pdf = scatter(
-            sc, ev, m, C, q, q_smooth / q_total, q_total, hit, d, w, wl, media, count, k,
-            PHOTON_SLOT, branch)
-        if alive == 0:
-            break
-        if depth >= 3:
-            p_rr = russian_roulette(w / wp.max(w_start, 1.0e-30), wl.terminated,
-                                    event_rand(sc.seed, k, PHOTON_SLOT, STREAM_RR, branch, 0))
-            if p_rr <= 0.0:
+    for k in range(k0, k1):
+        ok, o, d, w = sppm_emit(sc, k, n_total, lam)
+        if not ok:
+            continue
+        wl = make_wavelengths(lam, pdf)
+        w_start = max4(w)
+        media = wp.vec4i(-1, -1, -1, -1)
+        count = int(0)
+        for depth in range(sc.max_depth + 1):
+            hit, w, _escaped = next_hit(sc, o, d, media, count, w, wl.lam)
+            rays += 1
+            if hit.found == 0 or hit.light >= 0:
                 break
-            w = w / p_rr
+            branch = depth + 1
+            ev = surface_event(sc, hit, d, media, count, wl, carried_unit(wl), sc.seed, k,
+                               PHOTON_SLOT, branch, 1)
+            m, C, q, q_smooth, q_total = surface_albedos(sc, hit, ev, wl)
+            if q_smooth > 0.0 and depth > 0:
+                gather(sc, vps, grid, r_max, hit.p, ev.ng, d, w, wl, film)
+            if q_total <= 0.0:
+                break
+            alive, o, d, w, media, count, wl, _pdf = scatter(
+                sc, ev, m, C, q, q_smooth / q_total, q_total, hit, d, w, wl, media, count, k,
+                PHOTON_SLOT, branch)
+            if alive == 0:
+                break
+            if depth >= 3:
+                p_rr = russian_roulette(w / wp.max(w_start, 1.0e-30), wl.terminated,
+                                        event_rand(sc.seed, k, PHOTON_SLOT, STREAM_RR, branch, 0))
+                if p_rr <= 0.0:
+                    break
+                w = w / p_rr
     return rays
 
 
@@ -219,7 +230,5 @@ def sppm_photons(sc: SceneK, first: int, last: int, n_total: int, lam: wp.vec4, 
     once per batch)."""
     tid = wp.tid()
     k0 = first + tid * PHOTONS_PER_THREAD
-    rays = int(0)
-    for k in range(k0, wp.min(k0 + PHOTONS_PER_THREAD, last)):
-        rays += sppm_photon(sc, k, n_total, lam, pdf, grid, r_max, vps, film)
-    out_rays[tid] = rays
+    out_rays[tid] = sppm_photon_range(sc, k0, wp.min(k0 + PHOTONS_PER_THREAD, last), n_total,
+                                      lam, pdf, grid, r_max, vps, film)
