@@ -61,7 +61,7 @@ def test_raster_runs_llvmpipe_beside_ours(capsys):
 
     assert raster.main(["--meshes", "ico6", "--frames", "2", "--size", "64", "--peers"]) == 0
     out = capsys.readouterr().out
-    assert " run " in out and "OpenGL llvmpipe (side by side): not available" not in out
+    assert " run " in out and "OpenGL llvmpipe (side by side):" not in out
 
 
 def test_s1_peers_print_this_runs_median_or_say_they_are_missing(capsys):
@@ -77,7 +77,8 @@ def test_s1_peers_print_this_runs_median_or_say_they_are_missing(capsys):
     line = next(ln for ln in out.splitlines() if "Mitsuba 3 llvm_ad_spectral  " in ln
                 and "in this run" not in ln and "(0.40" in ln)
     assert "0.50 s" in line and "ratio  0.50" in line
-    assert "LuxCoreRender PATHCPU (side by side): not available" in out
+    # why it did not run depends on this machine (tested one by one below)
+    assert "LuxCoreRender PATHCPU (side by side): not " in out
 
 
 def test_a_peer_not_run_says_which_step_is_missing(tmp_path):
