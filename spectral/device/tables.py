@@ -82,7 +82,7 @@ def light_sampling_tables(rows: list[np.ndarray], lights: list, models: list,
 def guide_table(cdfs: np.ndarray, cells: int) -> np.ndarray:
     """Per CDF row and cell g of ``cells`` equal cells of u: the last bin whose CDF value is
     at most g/cells (clamped to the bins), computed on the values as the kernels store them.
-    A search for u in cell g starts there and steps forward (kernels.light_trace.sample_bin):
+    A search for u in cell g starts there and steps forward (kernels.light_trace.find_bin):
     about bins/cells steps on average, where a binary search over 470 bins takes nine
     dependent loads."""
     x = np.arange(cells, dtype=cdfs.dtype) / cells     # exact: cells is a power of two
