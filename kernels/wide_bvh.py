@@ -5,10 +5,11 @@ ray against four boxes is a few vector operations (the near and far planes are p
 axis by the sign of the direction, which also rejects the empty slots: lo = +inf, hi = −inf).
 The nearest entered child is visited next, without a trip through the stack; the others
 are pushed without branches (a random ray's outcomes are unpredictable), each with its entry
-distance, and a popped node farther than the closest hit so far is skipped. A leaf is one block of four triangles tested together, in
-vector lanes, by the watertight test of Woop, Benthin and Wald (2013). The arrays are
-float32 whatever the working precision (the float64 twin keeps ``wp.vec4f``), like Warp's
-own BVH.
+distance, and a popped node farther than the closest hit so far is skipped. On the CPU the
+four children's rows are prefetched when their parent is visited. A leaf is one block of four
+triangles tested together, in vector lanes, by the watertight test of Woop, Benthin and Wald
+(2013). The arrays are float32 whatever the working precision (the float64 twin keeps
+``wp.vec4f``), like Warp's own BVH.
 """
 
 import warp as wp
@@ -35,6 +36,30 @@ class WideHit:
     u: wp.float32    # barycentric weight of vertex 0 (wp.mesh_query_ray's convention)
     v: wp.float32    # of vertex 1
     normal: wp.vec3f  # normalised (v1 − v0) × (v2 − v0)
+
+
+# A child's rows are fetched into cache when its parent is visited: the nearest is read next,
+# the others when popped, so their misses overlap the parent's work instead of following it
+# (random rays through a tree larger than L2 wait on these loads). A hint only: no result
+# depends on it, and CUDA builds compile it to nothing.
+@wp.func_native("""
+#if !defined(__CUDA_ARCH__)
+if (kid >= 0) {  // an inner node: its six box rows (96 bytes, two lines) and its children
+    const char* p = (const char*)(boxes.data + 6 * (long long)kid);
+    __builtin_prefetch(p);
+    __builtin_prefetch(p + 95);
+    __builtin_prefetch(children.data + kid);
+} else {  // a leaf block: its nine rows of vertices (144 bytes, three lines)
+    const char* p = (const char*)(tris.data + 9 * (long long)(-kid - 1));
+    __builtin_prefetch(p);
+    __builtin_prefetch(p + 71);
+    __builtin_prefetch(p + 143);
+}
+#endif
+""")
+def prefetch_child(boxes: wp.array(dtype=wp.vec4f), children: wp.array(dtype=wp.vec4i),
+                   tris: wp.array(dtype=wp.vec4f), kid: int):
+    ...
 
 
 @wp.func
@@ -219,6 +244,8 @@ def wide_closest(bvh: WideBVHK, o: wp.vec3f, d: wp.vec3f, tmax: wp.float32) -> W
             if tnear < inf:
                 base = sp
                 for k in range(4):
+                    prefetch_child(bvh.boxes, bvh.children, bvh.tris, kids[k])
+                for k in range(4):
                     si[sp] = kids[k]
                     sf[sp] = tn[k]
                     sp += int(tn[k] < inf)
@@ -269,6 +296,8 @@ def wide_any(bvh: WideBVHK, o: wp.vec3f, d: wp.vec3f, tmax: wp.float32) -> bool:
             continue
         tn = enter_children(bvh, node, o, inv, tmax)
         kids = bvh.children[node]
+        for k in range(4):
+            prefetch_child(bvh.boxes, bvh.children, bvh.tris, kids[k])
         for k in range(4):
             if tn[k] < inf:
                 si[sp] = kids[k]
