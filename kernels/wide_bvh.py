@@ -98,6 +98,9 @@ class WoopRay:
     """A ray sheared so that it runs along +z from the origin (Woop, Benthin and Wald 2013):
     the axes permuted (kz the largest component of d) and the shear constants."""
     o: wp.vec3f
+    ox: wp.float32  # o[kx], o[ky], o[kz]
+    oy: wp.float32
+    oz: wp.float32
     kx: int
     ky: int
     kz: int
@@ -123,6 +126,9 @@ def woop_ray(o: wp.vec3f, d: wp.vec3f) -> WoopRay:
     r.kx = kx
     r.ky = ky
     r.kz = kz
+    r.ox = o[kx]
+    r.oy = o[ky]
+    r.oz = o[kz]
     r.sx = d[kx] / d[kz]
     r.sy = d[ky] / d[kz]
     r.sz = wp.float32(1.0) / d[kz]
@@ -132,19 +138,19 @@ def woop_ray(o: wp.vec3f, d: wp.vec3f) -> WoopRay:
 @wp.func
 def leaf_t(bvh: WideBVHK, block: int, r: WoopRay):
     """The watertight ray–triangle test of Woop, Benthin and Wald (2013) on the block's four
-    triangles at once. Per lane: the distance t (+inf on a miss) and the barycentric weights
+    triangles at once. Per lane: the distance t (+inf on a miss, or at t ≤ 0) and the barycentric weights
     of vertices 0 and 1. A shared edge's function is computed from the same two sheared
     vertices in both triangles (exactly negated), so no ray slips between them."""
     row = 9 * block
-    ax = bvh.tris[row + r.kx] - wp.vec4f(r.o[r.kx])
-    ay = bvh.tris[row + r.ky] - wp.vec4f(r.o[r.ky])
-    az = bvh.tris[row + r.kz] - wp.vec4f(r.o[r.kz])
-    bx = bvh.tris[row + 3 + r.kx] - wp.vec4f(r.o[r.kx])
-    by = bvh.tris[row + 3 + r.ky] - wp.vec4f(r.o[r.ky])
-    bz = bvh.tris[row + 3 + r.kz] - wp.vec4f(r.o[r.kz])
-    cx = bvh.tris[row + 6 + r.kx] - wp.vec4f(r.o[r.kx])
-    cy = bvh.tris[row + 6 + r.ky] - wp.vec4f(r.o[r.ky])
-    cz = bvh.tris[row + 6 + r.kz] - wp.vec4f(r.o[r.kz])
+    ax = bvh.tris[row + r.kx] - wp.vec4f(r.ox)
+    ay = bvh.tris[row + r.ky] - wp.vec4f(r.oy)
+    az = bvh.tris[row + r.kz] - wp.vec4f(r.oz)
+    bx = bvh.tris[row + 3 + r.kx] - wp.vec4f(r.ox)
+    by = bvh.tris[row + 3 + r.ky] - wp.vec4f(r.oy)
+    bz = bvh.tris[row + 3 + r.kz] - wp.vec4f(r.oz)
+    cx = bvh.tris[row + 6 + r.kx] - wp.vec4f(r.ox)
+    cy = bvh.tris[row + 6 + r.ky] - wp.vec4f(r.oy)
+    cz = bvh.tris[row + 6 + r.kz] - wp.vec4f(r.oz)
     ax = ax - r.sx * az
     ay = ay - r.sy * az
     bx = bx - r.sx * bz
@@ -157,7 +163,8 @@ def leaf_t(bvh: WideBVHK, block: int, r: WoopRay):
     det = u + v + w
     tt = wp.cw_mul(u, r.sz * az) + wp.cw_mul(v, r.sz * bz) + wp.cw_mul(w, r.sz * cz)
     # inside: U, V, W of one sign (zeros allowed); det = 0 (edge-on, empty lanes) gives
-    # inf or NaN, which the caller's 0 < t < tmax rejects
+    # inf or NaN, and NaN, t ≤ 0 and the outside all become +inf, so a lane counts where
+    # t < t_max alone
     lo = wp.min(wp.min(u, v), w)
     hi = wp.max(wp.max(u, v), w)
     inv = wp.cw_div(wp.vec4f(wp.float32(1.0)), det)
@@ -165,7 +172,7 @@ def leaf_t(bvh: WideBVHK, block: int, r: WoopRay):
     inf = wp.float32(3.4e38)
     zero = wp.float32(0.0)
     for k in range(4):
-        t[k] = wp.where(lo[k] < zero and hi[k] > zero, inf, t[k])
+        t[k] = wp.where(lo[k] < zero and hi[k] > zero, inf, wp.where(t[k] > zero, t[k], inf))
     return t, wp.cw_mul(u, inv), wp.cw_mul(v, inv)
 
 
@@ -192,8 +199,10 @@ def closer_in_leaf(bvh: WideBVHK, block: int, ray: WoopRay, t_best: wp.float32, 
     """The closest hit so far, updated by the leaf block's four triangles (without branches,
     as the pushes): its t, block, lane and barycentric weights."""
     t, w0, w1 = leaf_t(bvh, block, ray)
+    if not (wp.min(wp.min(t[0], t[1]), wp.min(t[2], t[3])) < t_best):  # none closer
+        return t_best, best_block, best_lane, best_w0, best_w1
     for k in range(4):
-        closer = t[k] > wp.float32(0.0) and t[k] < t_best
+        closer = t[k] < t_best
         t_best = wp.where(closer, t[k], t_best)
         best_block = wp.where(closer, block, best_block)
         best_lane = wp.where(closer, k, best_lane)
@@ -237,25 +246,17 @@ def wide_closest(bvh: WideBVHK, o: wp.vec3f, d: wp.vec3f, tmax: wp.float32) -> W
             tn = enter_children(bvh, node, o, inv, t_best)
             kids = bvh.children[node]
             # the nearest entered child (the first of equals) is visited next without the
-            # stack; where there are others, all are pushed without branches (the lanes'
-            # outcomes are unpredictable for incoherent rays) and the nearest's slot takes
-            # the last of them
+            # stack; the other entered children are pushed in lane order, without branches
+            # (the lanes' outcomes are unpredictable for incoherent rays): every lane is
+            # written and the stack grows over the ones that count
             near, tnear = nearest_lane(tn)
             if tnear < inf:
-                base = sp
                 for k in range(4):
                     prefetch_child(bvh.boxes, bvh.children, bvh.tris, kids[k])
                 for k in range(4):
                     si[sp] = kids[k]
                     sf[sp] = tn[k]
-                    sp += int(tn[k] < inf)
-                if sp - base > 1:
-                    top = base
-                    for k in range(4):  # the nearest's slot: the entered children before it
-                        top += int(k < near and tn[k] < inf)
-                    si[top] = si[sp - 1]
-                    sf[top] = sf[sp - 1]
-                sp -= 1
+                    sp += int(tn[k] < inf and k != near)
                 if not (tnear > t_best):
                     node = kids[near]
                     continue
@@ -291,7 +292,7 @@ def wide_any(bvh: WideBVHK, o: wp.vec3f, d: wp.vec3f, tmax: wp.float32) -> bool:
         if node < 0:
             t, w0, w1 = leaf_t(bvh, -node - 1, ray)
             for k in range(4):
-                if t[k] > wp.float32(0.0) and t[k] < tmax:
+                if t[k] < tmax:
                     return True
             continue
         tn = enter_children(bvh, node, o, inv, tmax)
