@@ -43,32 +43,40 @@ def peers_dir(option: str | None = None) -> Path | None:
     return None
 
 
-def not_available(name: str, venv: str, packages: str, script: str,
+def _script(script: str | Path, folder: str | None) -> Path | None:
+    """A peer script: one of this package's (an absolute path) or one in the peers folder."""
+    if Path(script).is_absolute():
+        return Path(script) if Path(script).exists() else None
+    where = peers_dir(folder)
+    return where / script if where is not None and (where / script).exists() else None
+
+
+def not_available(name: str, venv: str, packages: str, script: str | Path,
                   folder: str | None = None) -> str:
     """The line a benchmark prints for a peer it could not run: why, and what to do."""
-    where = peers_dir(folder)
-    if where is None or not (where / script).exists():
+    path = _script(script, folder)
+    if path is None:
         return (f"{name} (side by side): not run: its script {script} was not found (run from "
                 f"the checkout beside shared/peers, or set --peers-dir or ${ENV})")
     if not (Path(venv).expanduser() / "bin" / "python").exists():
         return (f"{name} (side by side): not available (python3 -m venv {venv} && "
                 f"{venv}/bin/pip install {packages})")
-    return (f"{name} (side by side): {where / script} ran but printed no figures "
+    return (f"{name} (side by side): {path} ran but printed no figures "
             f"(run it by hand with {venv}/bin/python to see why)")
 
 
-def _peer_stdout(script: str, args: list[str], venv: str, env: dict | None,
+def _peer_stdout(script: str | Path, args: list[str], venv: str, env: dict | None,
                  folder: str | None) -> list[str] | None:
-    where = peers_dir(folder)
+    path = _script(script, folder)
     py = Path(venv).expanduser() / "bin" / "python"
-    if where is None or not (where / script).exists() or not py.exists():
+    if path is None or not py.exists():
         return None
-    out = subprocess.run([str(py), str(where / script), *args], capture_output=True, text=True,
+    out = subprocess.run([str(py), str(path), *args], capture_output=True, text=True,
                          timeout=600, env={**os.environ, **(env or {})})
     return out.stdout.splitlines()
 
 
-def run_peer_rows(script: str, args: list[str], venv: str, env: dict | None = None,
+def run_peer_rows(script: str | Path, args: list[str], venv: str, env: dict | None = None,
                   folder: str | None = None) -> list[dict] | None:
     """Run a peer script that prints one JSON object per line; all of them (None when the
     script or the environment is missing)."""

@@ -7,22 +7,29 @@ coherent rays, a pinhole camera's at distance 3 (one ray per pixel of a square i
 sphere filling ~60 % of it). Both mesh structures the tracer has answer them, interleaved
 run by run: the 4-wide BVH (:mod:`kernels.wide_bvh`, the renderer's default) and Warp's
 ``wp.mesh_query_ray``, in one launch and in one launch per thread over equal shares of the
-rays. Prints rays per second beside the peers (Embree 4 in the same run with ``--peers``,
-once before ours and once after).
+rays. Prints rays per second beside the peers: with ``--peers``, Embree 4 in the same run
+(once before ours and once after) on the same mesh and the same two ray sets, whose hits are
+checked against ours.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import numpy as np
 
 from spectral.bench import record
-from spectral.bench.peers import not_available, quoted, run_peer
+from spectral.bench.peers import not_available, quoted, run_peer_rows
 from spectral.device import default_threads
+
+
+EMBREE_ENV = "~/.venvs/peer-ray"
+EMBREE_SCRIPT = Path(__file__).with_name("embree_sets.py")
 
 
 def _rays(n: int, seed: int = 0):
@@ -52,10 +59,8 @@ def _parse(argv):
     p.add_argument("--rays", type=int, default=1_000_000)
     p.add_argument("--subdivisions", type=int, default=6)
     p.add_argument("--runs", type=int, default=5)
-    p.add_argument("--peers", action="store_true",
-                   help="also run Embree 4 through embreex (~/.venvs/peer-ray) in this run")
-    p.add_argument("--peers-dir", default=None, help="folder of the peer scripts (default "
-                   "$SPECTRAL_PEERS, or the checkout's ../shared/peers)")
+    p.add_argument("--peers", action="store_true", help="also run Embree 4 through embreex "
+                   f"({EMBREE_ENV}) in this run, on the same rays")
     return p.parse_args(argv)
 
 
@@ -125,7 +130,7 @@ def _measure(a, label, o, d, structures, n_all):
     for n in sorted({1, n_all}):
         w, m = rates[("4-wide BVH", n)], rates[("wp.mesh_query_ray", n)]
         print(f"  4-wide / wp.mesh_query_ray, {n} thread{'s' if n > 1 else ''}: {w / m:4.2f}x")
-    return rates
+    return rates, hits["4-wide BVH"]
 
 
 def main(argv: list[str]) -> int:
@@ -138,15 +143,15 @@ def main(argv: list[str]) -> int:
           f"per set, median of {a.runs} interleaved runs")
     structures, build = _structures(mesh)
     print(f"4-wide BVH: {f'built in {build:.2f} s' if build > 0.01 else 'from the cache'}")
-    peer_runs = [run_embree(a)] if a.peers else []
-    rates = _measure(a, "random", *_rays(a.rays), structures, n_all)
-    _measure(a, "camera", *_camera_rays(a.rays), structures, n_all)
-    # the peers against our faster structure, at their thread counts, on random rays
-    one, many = (max(rates[(k, n)] for k in ("4-wide BVH", "wp.mesh_query_ray"))
-                 for n in (1, n_all))
+    sets = {"random": _rays(a.rays), "camera": _camera_rays(a.rays)}
+    peer_runs = [run_embree(a, mesh, sets, n_all)] if a.peers else []
+    ours = {k: _measure(a, k, *od, structures, n_all) for k, od in sets.items()}
     if a.peers:
-        peer_runs.append(run_embree(a))
-        _embree(peer_runs, one, many, a.peers_dir)
+        peer_runs.append(run_embree(a, mesh, sets, n_all))
+        _embree(peer_runs, ours, n_all)
+    # the quoted peers against our faster structure, at their thread counts, on random rays
+    one, many = (max(ours["random"][0][(k, n)] for k in ("4-wide BVH", "wp.mesh_query_ray"))
+                 for n in (1, n_all))
     _quoted(one, many)
     return 0
 
@@ -160,34 +165,49 @@ def _quoted(one: float, many: float) -> None:
         record.quoted_figure("rays", name, mrays_per_s=v)
 
 
-def run_embree(a) -> dict | None:
-    """One run of Embree 4 (embreex) on the same mesh and the same kind of rays: its
-    median seconds and rays per second by thread count, or None where it is missing."""
+def run_embree(a, mesh, sets: dict, n_all: int) -> dict | None:
+    """One run of Embree 4 (embreex, in its own environment) on our mesh and our ray sets:
+    {(set, threads): (median s, M rays/s)} and its hits {set: (face, t)}; None where its
+    environment is missing or the run gave no figures."""
     before = record.load()
-    rec = run_peer("bench_rays.py", [str(a.rays), str(a.subdivisions)], "~/.venvs/peer-ray",
-                   folder=a.peers_dir)
-    if rec is None:
-        return None
-    out = {}
-    for key, threads in (("embreex_1thread", 1), ("embreex_2threads", 2)):
-        m = rec[key]
-        out[threads] = m["Mrays_per_s"]
-        record.measured("rays", "Embree 4 (embreex)", threads, m["median_s"], before,
-                        mrays_per_s=m["Mrays_per_s"])
-    return out
+    with tempfile.TemporaryDirectory() as tmp:
+        src, dst = Path(tmp) / "sets.npz", Path(tmp) / "hits.npz"
+        np.savez(src, V=np.asarray(mesh.vertices, np.float32),
+                 F=np.asarray(mesh.faces, np.int32),
+                 **{f"{p}_{k}": v for k, od in sets.items() for p, v in zip("od", od)})
+        rows = run_peer_rows(EMBREE_SCRIPT, [str(src), str(dst), str(a.runs), str(n_all)],
+                             EMBREE_ENV)
+        if not rows or not dst.exists():
+            return None
+        z = np.load(dst)
+        hits = {k: (z[f"face_{k}"], z[f"t_{k}"]) for k in sets}
+    rates = {}
+    for r in rows:
+        rates[(r["set"], r["threads"])] = (r["median_s"], r["mrays_per_s"])
+        record.measured("rays", f"Embree 4 (embreex), {r['set']} rays", r["threads"],
+                        r["median_s"], before, mrays_per_s=r["mrays_per_s"])
+    return {"rates": rates, "hits": hits}
 
 
-def _embree(runs: list, one: float, many: float, folder: str | None) -> None:
-    """Embree's rates from its runs before and after ours (their median) beside ours."""
+def _embree(runs: list, ours: dict, n_all: int) -> None:
+    """Embree's rates from its runs before and after ours (their median) beside our faster
+    structure's, per ray set and thread count, and how far its hits agree with ours."""
     runs = [r for r in runs if r]
     if not runs:
-        print(not_available("Embree 4", "~/.venvs/peer-ray", "embreex trimesh warp-lang numpy",
-                            "bench_rays.py", folder))
+        print(not_available("Embree 4", EMBREE_ENV, "embreex numpy", EMBREE_SCRIPT))
         return
-    for threads in (1, 2):
-        got = [r[threads] for r in runs]
-        rate = float(np.median(got))
-        ours = one if threads == 1 else many
-        print(f"Embree 4 (embreex), {threads} thread(s), this run: {rate:5.2f} M rays/s "
-              f"({', '.join(f'{g:.2f}' for g in got)}: before and after ours)   "
-              f"ours/peer {ours / rate:4.2f}")
+    for label, (rates, t_ours) in ours.items():
+        face, t_emb = runs[-1]["hits"][label]
+        hit_o, hit_e = t_ours > 0, face >= 0
+        both = hit_o & hit_e
+        dt = float(np.max(np.abs(t_ours[both] - t_emb[both]) / t_emb[both], initial=0.0))
+        print(f"Embree 4 (embreex), {label} rays: hit or miss as ours on "
+              f"{100 * float(np.mean(hit_o == hit_e)):.4f} % of the rays; distances within "
+              f"{dt:.1e} (relative) where both hit")
+        for n in sorted({1, n_all}):
+            got = [r["rates"][(label, n)][1] for r in runs]
+            rate = float(np.median(got))
+            mine = max(rates[(k, n)] for k in ("4-wide BVH", "wp.mesh_query_ray"))
+            print(f"  {n} thread{'s' if n > 1 else ' '}, this run: {rate:5.2f} M rays/s "
+                  f"({', '.join(f'{g:.2f}' for g in got)}: before and after ours)   "
+                  f"ours/peer {mine / rate:4.2f}")

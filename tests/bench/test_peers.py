@@ -10,22 +10,41 @@ HAVE_EMBREE = (Path.home() / ".venvs" / "peer-ray" / "bin" / "python").exists()
 
 
 @pytest.mark.skipif(not HAVE_EMBREE, reason="embreex is not installed in ~/.venvs/peer-ray")
-def test_rays_runs_embree_beside_ours(capsys):
+def test_rays_runs_embree_beside_ours_on_the_same_rays(capsys):
+    """Embree casts our rays at our mesh: an independent reference for the 4-wide BVH's
+    hits (every hit or miss the same, distances to float32 round-off) and its rates."""
     assert rays.main(["--rays", "20000", "--runs", "1", "--subdivisions", "3", "--peers"]) == 0
     out = capsys.readouterr().out
-    assert "Embree 4 (embreex), 2 thread(s), this run" in out
+    for kind in ("random", "camera"):
+        line = next(x for x in out.splitlines() if x.startswith(f"Embree 4 (embreex), {kind}"))
+        assert "hit or miss as ours on 100.0000 % of the rays" in line
+        assert float(line.split("distances within ")[1].split()[0]) < 1e-4
+    assert out.count("2 threads, this run:") == 2 and out.count("ours/peer") >= 4
 
 
-def test_a_missing_peer_is_said_not_failed(tmp_path, capsys):
-    assert rays.main(["--rays", "2000", "--runs", "1", "--subdivisions", "2", "--peers",
-                      "--peers-dir", str(tmp_path)]) == 0
+def test_a_missing_peer_is_said_not_failed(monkeypatch, tmp_path, capsys):
+    monkeypatch.setattr(rays, "EMBREE_ENV", str(tmp_path / "no-venv"))
+    assert rays.main(["--rays", "2000", "--runs", "1", "--subdivisions", "2", "--peers"]) == 0
     out = capsys.readouterr().out
-    assert "Embree 4 (side by side): not run: its script bench_rays.py was not found" in out
+    assert "Embree 4 (side by side): not available (python3 -m venv " in out
+    assert "pip install embreex numpy" in out
     # both mesh structures, on random and on camera rays, agreeing on every ray
     for rays_kind in ("random rays", "camera rays"):
         assert rays_kind in out
     assert out.count("agree on 100.0000 % of the rays") == 2
     assert out.count("4-wide / wp.mesh_query_ray") == 4
+
+
+def test_the_embree_script_runs_on_its_own(tmp_path):
+    """The script Embree runs imports nothing of this package (its environment has none)."""
+    import ast
+
+    tree = ast.parse(rays.EMBREE_SCRIPT.read_text(encoding="utf-8"))
+    names = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import)
+             for a in n.names}
+    names |= {n.module.split(".")[0] for n in ast.walk(tree)
+              if isinstance(n, ast.ImportFrom) and n.module}
+    assert names <= {"json", "statistics", "sys", "threading", "time", "numpy", "embreex"}
 
 
 def test_missing_raster_and_s1_peers_are_said_not_failed(tmp_path, capsys):
