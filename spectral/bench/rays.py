@@ -201,8 +201,9 @@ def _embree(runs: list, ours: dict, n_all: int) -> None:
         hit_o, hit_e = t_ours > 0, face >= 0
         both = hit_o & hit_e
         dt = float(np.max(np.abs(t_ours[both] - t_emb[both]) / t_emb[both], initial=0.0))
-        print(f"Embree 4 (embreex), {label} rays: hit or miss as ours on "
-              f"{100 * float(np.mean(hit_o == hit_e)):.4f} % of the rays; distances within "
+        same = int(np.sum(hit_o == hit_e))
+        print(f"Embree 4 (embreex), {label} rays: hit or miss as ours on {same:,} of "
+              f"{len(face):,} rays ({100 * same / len(face):.4f} %); distances within "
               f"{dt:.1e} (relative) where both hit")
         for n in sorted({1, n_all}):
             got = [r["rates"][(label, n)][1] for r in runs]
