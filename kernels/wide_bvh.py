@@ -196,8 +196,9 @@ def lane_hit(bvh: WideBVHK, block: int, lane: int, t: wp.float32, w0: wp.float32
 @wp.func
 def closer_in_leaf(bvh: WideBVHK, block: int, ray: WoopRay, t_best: wp.float32, best_block: int,
                    best_lane: int, best_w0: wp.float32, best_w1: wp.float32):
-    """The closest hit so far, updated by the leaf block's four triangles (without branches,
-    as the pushes): its t, block, lane and barycentric weights."""
+    """The closest hit so far, updated by the leaf block's four triangles: its t, block, lane
+    and barycentric weights (returned at once when no lane is closer, else updated lane by
+    lane without branches, as the pushes)."""
     t, w0, w1 = leaf_t(bvh, block, ray)
     if not (wp.min(wp.min(t[0], t[1]), wp.min(t[2], t[3])) < t_best):  # none closer
         return t_best, best_block, best_lane, best_w0, best_w1
