@@ -17,6 +17,8 @@ import warp as wp
 STACK = 64  # entries; a tree of depth d needs 3·d + 4 (MAX_DEPTH, the builder's bound)
 MAX_DEPTH = (STACK - 4) // 3
 
+NODE_ROWS = 6   # vec4f rows per node of WideBVHK.boxes (16 bytes each)
+BLOCK_ROWS = 9  # and per leaf block of WideBVHK.tris
 stack_i = wp.types.vector(length=STACK, dtype=wp.int32)
 stack_f = wp.types.vector(length=STACK, dtype=wp.float32)
 
@@ -42,19 +44,19 @@ class WideHit:
 # the others when popped, so their misses overlap the parent's work instead of following it
 # (random rays through a tree larger than L2 wait on these loads). A hint only: no result
 # depends on it, and CUDA builds compile it to nothing.
-@wp.func_native("""
+@wp.func_native(f"""
 #if !defined(__CUDA_ARCH__)
-if (kid >= 0) {  // an inner node: its six box rows (96 bytes, two lines) and its children
-    const char* p = (const char*)(boxes.data + 6 * (long long)kid);
+if (kid >= 0) {{  // an inner node: its box rows and its children
+    const char* p = (const char*)(boxes.data + {NODE_ROWS} * (long long)kid);
     __builtin_prefetch(p);
-    __builtin_prefetch(p + 95);
+    __builtin_prefetch(p + {16 * NODE_ROWS - 1});
     __builtin_prefetch(children.data + kid);
-} else {  // a leaf block: its nine rows of vertices (144 bytes, three lines)
-    const char* p = (const char*)(tris.data + 9 * (long long)(-kid - 1));
+}} else {{  // a leaf block: its rows of vertices
+    const char* p = (const char*)(tris.data + {BLOCK_ROWS} * (long long)(-kid - 1));
     __builtin_prefetch(p);
-    __builtin_prefetch(p + 71);
-    __builtin_prefetch(p + 143);
-}
+    __builtin_prefetch(p + {8 * BLOCK_ROWS - 1});
+    __builtin_prefetch(p + {16 * BLOCK_ROWS - 1});
+}}
 #endif
 """)
 def prefetch_child(boxes: wp.array(dtype=wp.vec4f), children: wp.array(dtype=wp.vec4i),
@@ -81,7 +83,7 @@ def slab(bvh: WideBVHK, row: int, flip: int, o: wp.float32, inv: wp.float32):
 @wp.func
 def enter_children(bvh: WideBVHK, node: int, o: wp.vec3f, inv: wp.vec3f, tmax: wp.float32):
     """The entry distance of each of the node's four children (+inf where it is missed)."""
-    r = 6 * node
+    r = NODE_ROWS * node
     nx, fx = slab(bvh, r, int(inv[0] < wp.float32(0.0)), o[0], inv[0])
     ny, fy = slab(bvh, r + 2, int(inv[1] < wp.float32(0.0)), o[1], inv[1])
     nz, fz = slab(bvh, r + 4, int(inv[2] < wp.float32(0.0)), o[2], inv[2])
@@ -138,10 +140,11 @@ def woop_ray(o: wp.vec3f, d: wp.vec3f) -> WoopRay:
 @wp.func
 def leaf_t(bvh: WideBVHK, block: int, r: WoopRay):
     """The watertight ray–triangle test of Woop, Benthin and Wald (2013) on the block's four
-    triangles at once. Per lane: the distance t (+inf on a miss, or at t ≤ 0) and the barycentric weights
-    of vertices 0 and 1. A shared edge's function is computed from the same two sheared
-    vertices in both triangles (exactly negated), so no ray slips between them."""
-    row = 9 * block
+    triangles at once. Per lane: the distance t (+inf on a miss, or at t ≤ 0) and the
+    barycentric weights of vertices 0 and 1. A shared edge's function is computed from the
+    same two sheared vertices in both triangles (exactly negated), so no ray slips between
+    them."""
+    row = BLOCK_ROWS * block
     ax = bvh.tris[row + r.kx] - wp.vec4f(r.ox)
     ay = bvh.tris[row + r.ky] - wp.vec4f(r.oy)
     az = bvh.tris[row + r.kz] - wp.vec4f(r.oz)
@@ -180,7 +183,7 @@ def leaf_t(bvh: WideBVHK, block: int, r: WoopRay):
 def lane_hit(bvh: WideBVHK, block: int, lane: int, t: wp.float32, w0: wp.float32,
              w1: wp.float32) -> WideHit:
     """The hit record of one lane of a leaf block."""
-    r = 9 * block
+    r = BLOCK_ROWS * block
     p0 = wp.vec3f(bvh.tris[r][lane], bvh.tris[r + 1][lane], bvh.tris[r + 2][lane])
     p1 = wp.vec3f(bvh.tris[r + 3][lane], bvh.tris[r + 4][lane], bvh.tris[r + 5][lane])
     p2 = wp.vec3f(bvh.tris[r + 6][lane], bvh.tris[r + 7][lane], bvh.tris[r + 8][lane])
