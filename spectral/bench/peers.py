@@ -1,8 +1,10 @@
 """The peers: their quoted figures (``peers.toml``, data) and the scripts that run them.
 
-The peer scripts (Mitsuba 3, LuxCore, Embree, OpenGL side by side with ours) are not part of
-the package: they are found in the folder named by ``SPECTRAL_PEERS`` (or a benchmark's
-``--peers-dir``), else in ``shared/peers`` beside a checkout of this project.
+The peer scripts (Mitsuba 3, LuxCore, OpenGL side by side with ours) are not part of the
+package: they are found in the folder named by ``SPECTRAL_PEERS`` (or a benchmark's
+``--peers-dir``), else in ``shared/peers`` beside a checkout of this project. Embree's
+(:mod:`spectral.bench.embree_sets`, which casts our own rays) ships with the package and is
+named by its path.
 """
 
 from __future__ import annotations
