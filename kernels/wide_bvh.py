@@ -98,8 +98,8 @@ def enter_children(bvh: WideBVHK, node: int, o: wp.vec3f, inv: wp.vec3f, tmax: w
 @wp.struct
 class WoopRay:
     """A ray sheared so that it runs along +z from the origin (Woop, Benthin and Wald 2013):
-    the axes permuted (kz the largest component of d) and the shear constants."""
-    o: wp.vec3f
+    the axes permuted (kz the largest component of d), the origin's components in that
+    order and the shear constants."""
     ox: wp.float32  # o[kx], o[ky], o[kz]
     oy: wp.float32
     oz: wp.float32
@@ -114,7 +114,6 @@ class WoopRay:
 @wp.func
 def woop_ray(o: wp.vec3f, d: wp.vec3f) -> WoopRay:
     r = WoopRay()
-    r.o = o
     a = wp.vec3f(wp.abs(d[0]), wp.abs(d[1]), wp.abs(d[2]))
     kz = int(0)
     if a[1] > a[0]:

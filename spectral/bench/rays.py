@@ -144,14 +144,15 @@ def main(argv: list[str]) -> int:
     structures, build = _structures(mesh)
     print(f"4-wide BVH: {f'built in {build:.2f} s' if build > 0.01 else 'from the cache'}")
     sets = {"random": _rays(a.rays), "camera": _camera_rays(a.rays)}
-    peer_runs = [run_embree(a, mesh, sets, n_all)] if a.peers else []
-    ours = {k: _measure(a, k, *od, structures, n_all) for k, od in sets.items()}
-    if a.peers:
-        peer_runs.append(run_embree(a, mesh, sets, n_all))
-        _embree(peer_runs, ours, n_all)
+    with tempfile.TemporaryDirectory() as tmp:
+        src = _embree_input(Path(tmp), mesh, sets) if a.peers else None
+        peer_runs = [run_embree(a, src, sets, n_all)] if a.peers else []
+        ours = {k: _measure(a, k, *od, structures, n_all) for k, od in sets.items()}
+        if a.peers:
+            peer_runs.append(run_embree(a, src, sets, n_all))
+            _embree(peer_runs, ours, n_all)
     # the quoted peers against our faster structure, at their thread counts, on random rays
-    one, many = (max(ours["random"][0][(k, n)] for k in ("4-wide BVH", "wp.mesh_query_ray"))
-                 for n in (1, n_all))
+    one, many = (_faster(ours["random"][0], n) for n in (1, n_all))
     _quoted(one, many)
     return 0
 
@@ -165,25 +166,35 @@ def _quoted(one: float, many: float) -> None:
         record.quoted_figure("rays", name, mrays_per_s=v)
 
 
-def run_embree(a, mesh, sets: dict, n_all: int) -> dict | None:
-    """One run of Embree 4 (embreex, in its own environment) on our mesh and our ray sets:
-    {(set, threads): (median s, M rays/s)} and its hits {set: (face, t)}; None where its
-    environment is missing or the run gave no figures."""
+def _faster(rates: dict, threads: int) -> float:
+    """Our faster mesh structure's rate at a thread count (M rays/s)."""
+    return max(rates[(k, threads)] for k in ("4-wide BVH", "wp.mesh_query_ray"))
+
+
+def _embree_input(folder: Path, mesh, sets: dict) -> Path:
+    """The file Embree's script reads: our mesh and our ray sets (written once per bench)."""
+    src = folder / "sets.npz"
+    np.savez(src, V=np.asarray(mesh.vertices, np.float32), F=np.asarray(mesh.faces, np.int32),
+             **{f"{p}_{k}": v for k, od in sets.items() for p, v in zip("od", od)})
+    return src
+
+
+def run_embree(a, src: Path, sets: dict, n_all: int) -> dict | None:
+    """One run of Embree 4 (embreex, in its own environment) on our mesh and our ray sets
+    (``src``, :func:`_embree_input`): {(set, threads): M rays/s} and its hits
+    {set: (face, t)}; None where its environment is missing or the run gave no figures."""
     before = record.load()
-    with tempfile.TemporaryDirectory() as tmp:
-        src, dst = Path(tmp) / "sets.npz", Path(tmp) / "hits.npz"
-        np.savez(src, V=np.asarray(mesh.vertices, np.float32),
-                 F=np.asarray(mesh.faces, np.int32),
-                 **{f"{p}_{k}": v for k, od in sets.items() for p, v in zip("od", od)})
-        rows = run_peer_rows(EMBREE_SCRIPT, [str(src), str(dst), str(a.runs), str(n_all)],
-                             EMBREE_ENV)
-        if not rows or not dst.exists():
-            return None
-        z = np.load(dst)
+    dst = src.with_name("hits.npz")
+    dst.unlink(missing_ok=True)
+    rows = run_peer_rows(EMBREE_SCRIPT, [str(src), str(dst), str(a.runs), str(n_all)],
+                         EMBREE_ENV)
+    if not rows or not dst.exists():
+        return None
+    with np.load(dst) as z:
         hits = {k: (z[f"face_{k}"], z[f"t_{k}"]) for k in sets}
     rates = {}
     for r in rows:
-        rates[(r["set"], r["threads"])] = (r["median_s"], r["mrays_per_s"])
+        rates[(r["set"], r["threads"])] = r["mrays_per_s"]
         record.measured("rays", f"Embree 4 (embreex), {r['set']} rays", r["threads"],
                         r["median_s"], before, mrays_per_s=r["mrays_per_s"])
     return {"rates": rates, "hits": hits}
@@ -206,9 +217,9 @@ def _embree(runs: list, ours: dict, n_all: int) -> None:
               f"{len(face):,} rays ({100 * same / len(face):.4f} %); distances within "
               f"{dt:.1e} (relative) where both hit")
         for n in sorted({1, n_all}):
-            got = [r["rates"][(label, n)][1] for r in runs]
+            got = [r["rates"][(label, n)] for r in runs]
             rate = float(np.median(got))
-            mine = max(rates[(k, n)] for k in ("4-wide BVH", "wp.mesh_query_ray"))
+            mine = _faster(rates, n)
             print(f"  {n} thread{'s' if n > 1 else ' '}, this run: {rate:5.2f} M rays/s "
                   f"({', '.join(f'{g:.2f}' for g in got)}: before and after ours)   "
                   f"ours/peer {mine / rate:4.2f}")
