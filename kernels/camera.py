@@ -106,3 +106,10 @@ def tile_pixel(cam: CameraK, x0: int, y0: int, tile_w: int, tid: int):
     if px >= cam.width or py >= cam.height:
         return px, py, -1
     return px, py, py * cam.width + px
+
+
+@wp.func
+def thread_pixels(tid: int, per_thread: int, n_px: int):
+    """The range [t0, t1) of a tile's n_px pixels that thread ``tid`` renders."""
+    t0 = tid * per_thread
+    return t0, wp.min(t0 + per_thread, n_px)

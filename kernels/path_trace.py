@@ -29,7 +29,7 @@ dispersive refraction keeps only the hero.
 import warp as wp
 
 from kernels.bsdf import lobe_albedos, mean_carried, sample_smooth, smooth_f, smooth_pdf
-from kernels.camera import camera_sample, pixel_rotations, tile_pixel
+from kernels.camera import camera_sample, pixel_rotations, thread_pixels, tile_pixel
 from kernels.codes import LIGHT_BEAM, LIGHT_RECT, LIGHT_SPHERE
 from kernels.interface import SurfaceEvent, follow_event, surface_event
 from kernels.lights import area_light_pdf, beam_irradiance, sample_light_at
@@ -253,14 +253,15 @@ def trace_camera_paths(sc: SceneK, cam: CameraK, px: int, py: int, pixel: int, s
 
 
 @wp.kernel
-def render_path(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: int, s1: int,
-                out_xyz: wp.array(dtype=wp.vec3), out_rays: wp.array(dtype=int)):
-    """XYZ sums over samples [s0, s1) of the pixels of one tile (a thread a pixel),
-    the camera samples of the Whitted kernel (:func:`kernels.camera.camera_sample`)."""
-    tid = wp.tid()
-    px, py, pixel = tile_pixel(cam, x0, y0, tile_w, tid)
-    if pixel < 0:
-        return
-    acc, rays = trace_camera_paths(sc, cam, px, py, pixel, s0, s1)
-    out_xyz[tid] = acc
-    out_rays[tid] = rays
+def render_path(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, n_px: int,
+                per_thread: int, s0: int, s1: int, out_xyz: wp.array(dtype=wp.vec3),
+                out_rays: wp.array(dtype=int)):
+    """XYZ sums over samples [s0, s1) of the n_px pixels of one tile, per_thread pixels a
+    thread, the camera samples of the Whitted kernel (:func:`kernels.camera.camera_sample`)."""
+    t0, t1 = thread_pixels(wp.tid(), per_thread, n_px)
+    for tid in range(t0, t1):
+        px, py, pixel = tile_pixel(cam, x0, y0, tile_w, tid)
+        if pixel >= 0:
+            acc, rays = trace_camera_paths(sc, cam, px, py, pixel, s0, s1)
+            out_xyz[tid] = acc
+            out_rays[tid] = rays

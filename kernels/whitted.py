@@ -16,7 +16,7 @@ weight multiplied by 4 (pbrt-v4's TerminateSecondary); reflected branches keep a
 
 import warp as wp
 
-from kernels.camera import camera_sample, pixel_rotations, tile_pixel
+from kernels.camera import camera_sample, pixel_rotations, thread_pixels, tile_pixel
 from kernels.codes import LIGHT_RECT, LIGHT_SPHERE, N_HERO
 from kernels.interface import SurfaceEvent, surface_event
 from kernels.polarisation import frame_for
@@ -194,27 +194,25 @@ def start_tree(so: wp.array(dtype=wp.vec3), sd: wp.array(dtype=wp.vec3),
 
 
 @wp.func
-def trace_whitted(sc: SceneK, cam: CameraK, px: int, py: int, pixel: int, s0: int, s1: int):
+def trace_whitted(sc: SceneK, cam: CameraK, so: wp.array(dtype=wp.vec3),
+                  sd: wp.array(dtype=wp.vec3), st: wp.array(dtype=wp.vec4),
+                  smed: wp.array(dtype=wp.vec4i), sint: wp.array(dtype=wp.vec3i),
+                  slen: wp.array(dtype=float), srow: wp.array(dtype=wp.mat44),
+                  sx: wp.array(dtype=wp.vec3), px: int, py: int, pixel: int, s0: int,
+                  s1: int):
     """XYZ sum of the pixel's camera samples [s0, s1) (each traced at four wavelengths), and
     the number of rays cast.
 
     The branch stack (origin, direction, throughput, media, (depth, media count, hero only),
     path length from the eye for eq. (5); polarised: the measurement rows and their frame)
-    is a set of local arrays allocated once per call: zeroing them for every sample would
-    cost more than the rays. The sample loop is in here, not in the kernel, so that this
+    is a set of local arrays that :func:`whitted_pixels` allocates once for all its pixels:
+    zeroing them for every sample would cost more than the rays, and for every pixel about
+    350 ns a pass (``spectral bench stages``). The sample loop is in here, not in the kernel, so that this
     function, which the compiler keeps out of line, takes the scene struct by value once per
     pixel and pass rather than once per sample. What a surface does is
     :func:`kernels.interface.surface_event`; this loop adds the local terms of eq. (11) and
     pushes the branches it returns (mirror, Fresnel reflection, transmission).
     """
-    so = wp.zeros(shape=STACK, dtype=wp.vec3)
-    sd = wp.zeros(shape=STACK, dtype=wp.vec3)
-    st = wp.zeros(shape=STACK, dtype=wp.vec4)
-    smed = wp.zeros(shape=STACK, dtype=wp.vec4i)
-    sint = wp.zeros(shape=STACK, dtype=wp.vec3i)
-    slen = wp.zeros(shape=STACK, dtype=float)
-    srow = wp.zeros(shape=STACK, dtype=wp.mat44)
-    sx = wp.zeros(shape=STACK, dtype=wp.vec3)
     rot1, rot2, rotl = pixel_rotations(sc.seed, pixel)
     acc = wp.vec3(0.0)
     rays = int(0)
@@ -263,16 +261,34 @@ def trace_whitted(sc: SceneK, cam: CameraK, px: int, py: int, pixel: int, s0: in
     return acc, rays
 
 
-@wp.kernel
-def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, s0: int,
-                   s1: int, out_xyz: wp.array(dtype=wp.vec3),
+@wp.func
+def whitted_pixels(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, t0: int, t1: int,
+                   s0: int, s1: int, out_xyz: wp.array(dtype=wp.vec3),
                    out_rays: wp.array(dtype=int)):
-    """XYZ sums over samples [s0, s1) of the pixels of one tile (a thread a pixel),
-    each sample from :func:`kernels.camera.camera_sample`."""
-    tid = wp.tid()
-    px, py, pixel = tile_pixel(cam, x0, y0, tile_w, tid)
-    if pixel < 0:
-        return
-    acc, rays = trace_whitted(sc, cam, px, py, pixel, s0, s1)
-    out_xyz[tid] = acc
-    out_rays[tid] = rays
+    """Pixels [t0, t1) of a tile: XYZ sums of samples [s0, s1) and rays cast. The branch
+    stack is allocated here, once for the pixels."""
+    so = wp.zeros(shape=STACK, dtype=wp.vec3)
+    sd = wp.zeros(shape=STACK, dtype=wp.vec3)
+    st = wp.zeros(shape=STACK, dtype=wp.vec4)
+    smed = wp.zeros(shape=STACK, dtype=wp.vec4i)
+    sint = wp.zeros(shape=STACK, dtype=wp.vec3i)
+    slen = wp.zeros(shape=STACK, dtype=float)
+    srow = wp.zeros(shape=STACK, dtype=wp.mat44)
+    sx = wp.zeros(shape=STACK, dtype=wp.vec3)
+    for tid in range(t0, t1):
+        px, py, pixel = tile_pixel(cam, x0, y0, tile_w, tid)
+        if pixel >= 0:
+            acc, rays = trace_whitted(sc, cam, so, sd, st, smed, sint, slen, srow, sx, px, py,
+                                      pixel, s0, s1)
+            out_xyz[tid] = acc
+            out_rays[tid] = rays
+
+
+@wp.kernel
+def render_whitted(sc: SceneK, cam: CameraK, x0: int, y0: int, tile_w: int, n_px: int,
+                   per_thread: int, s0: int, s1: int, out_xyz: wp.array(dtype=wp.vec3),
+                   out_rays: wp.array(dtype=int)):
+    """XYZ sums over samples [s0, s1) of the n_px pixels of one tile, per_thread pixels a
+    thread, each sample from :func:`kernels.camera.camera_sample`."""
+    t0, t1 = thread_pixels(wp.tid(), per_thread, n_px)
+    whitted_pixels(sc, cam, x0, y0, tile_w, t0, t1, s0, s1, out_xyz, out_rays)

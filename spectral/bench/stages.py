@@ -5,7 +5,9 @@ The Whitted kernel stopped after each stage (kernels.stages): camera samples alo
 (shadow rays, the branch tree). One launch per pass over the whole image on one thread;
 nanoseconds per camera sample, medians of ``--runs``. The launch set-up is measured apart:
 the same samples in passes of 1 and of ``--spp`` samples; the difference per pixel and
-launch is what each pass costs a pixel before its first sample.
+launch is what each pass costs a pixel before its first sample. It is measured twice: with
+a thread a row, as the renderer launches on the CPU, and with a thread a pixel, as on a GPU
+(:func:`spectral.device.runtime.pixels_per_thread`).
 """
 
 from __future__ import annotations
@@ -16,24 +18,26 @@ import time
 
 from spectral.bench import record
 from spectral.device.pack import pack_scene
-from spectral.device.runtime import wp
+from spectral.device.runtime import pixels_per_thread, wp
 from spectral.scene import load_scene
 
 
-def _time(kernel, packed, n: int, spp: int, per_launch: int, runs: int, stage=None) -> float:
+def _time(kernel, packed, n: int, spp: int, per_launch: int, runs: int, stage=None,
+          per: int | None = None) -> float:
     """Median seconds of rendering spp samples per pixel in launches of per_launch (a stage
-    kernel up to ``stage``)."""
+    kernel up to ``stage``), ``per`` pixels a thread (by default the renderer's choice)."""
     cam, sc = packed.camera, packed.scene
     w, h = packed.width, packed.height
     out = wp.zeros(n, dtype=wp.vec3, device="cpu")
     rays = wp.zeros(n, dtype=int, device="cpu")
+    per = pixels_per_thread("cpu", w) if per is None else per
     times = []
     for _ in range(runs):
         t0 = time.perf_counter()
         for s0 in range(0, spp, per_launch):
-            args = [sc, cam, 0, 0, w, s0, min(spp, s0 + per_launch)]
+            args = [sc, cam, 0, 0, w, n, per, s0, min(spp, s0 + per_launch)]
             args += [] if stage is None else [stage]
-            wp.launch(kernel, dim=n, device="cpu", inputs=[*args, out, rays])
+            wp.launch(kernel, dim=-(-n // per), device="cpu", inputs=[*args, out, rays])
         wp.synchronize_device("cpu")
         times.append(time.perf_counter() - t0)
     assert h * w == n
@@ -71,8 +75,10 @@ def main(argv: list[str]) -> int:
         record.measured("stages", f"ours {label}", 1, sec, before, ns_per_sample=ns)
         print(f"  {label:45s} {ns:8.1f} ns  (stage {ns - prev:+8.1f} ns)")
         prev = ns
-    one = _time(render_whitted, packed, n, a.spp, 1, a.runs)
-    full = _time(render_whitted, packed, n, a.spp, a.spp, a.runs)
-    setup = (one - full) / (n * (a.spp - 1)) * 1e9 if a.spp > 1 else float("nan")
-    print(f"  launch set-up per pixel and pass (passes of 1 vs {a.spp}): {setup:.1f} ns")
+    for label, per in (("a thread a row, as rendered", None), ("a thread a pixel", 1)):
+        one = _time(render_whitted, packed, n, a.spp, 1, a.runs, per=per)
+        full = _time(render_whitted, packed, n, a.spp, a.spp, a.runs, per=per)
+        setup = (one - full) / (n * (a.spp - 1)) * 1e9 if a.spp > 1 else float("nan")
+        print(f"  launch set-up per pixel and pass (passes of 1 vs {a.spp}), {label}: "
+              f"{setup:.1f} ns")
     return 0

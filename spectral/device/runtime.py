@@ -43,7 +43,7 @@ def _init_quietly() -> None:
 
 _init_quietly()
 
-__all__ = ["wp", "check_device"]
+__all__ = ["wp", "check_device", "pixels_per_thread"]
 
 
 def check_device(device: str) -> None:
@@ -54,3 +54,14 @@ def check_device(device: str) -> None:
     if device not in names:
         raise ParameterError("device", device, f"one of this machine's devices "
                              f"({', '.join(names)})")
+
+
+def pixels_per_thread(device: str, row: int) -> int:
+    """Pixels each thread of a camera kernel renders, in a tile of rows of ``row`` pixels.
+
+    A CPU launch runs its threads one after another on one core, so a thread's set-up
+    (its branch stack zeroed, the scene struct copied in) is paid per thread: a thread a
+    row pays it once per row (S1 Whitted 9-12 % faster than a thread a pixel). A GPU wants
+    a thread a pixel, for parallelism. The pixels and their sums are the same either way.
+    """
+    return 1 if device.startswith("cuda") else max(int(row), 1)

@@ -144,8 +144,10 @@ class Runner:
         else:
             out, rays_buf = bufs
             x, y, w, h = t.regions[u.slot]
-            wp.launch(self._kernels[u.track], dim=w * h, device=dev,
-                      inputs=[sc, cam, x, y, w, a, b, out, rays_buf])
+            from spectral.device.runtime import pixels_per_thread
+            per = pixels_per_thread(dev, w)
+            wp.launch(self._kernels[u.track], dim=-(-w * h // per), device=dev,
+                      inputs=[sc, cam, x, y, w, w * h, per, a, b, out, rays_buf])
             values = out.numpy()[:w * h].reshape(h, w, 3).copy()
             rays = int(rays_buf.numpy()[:w * h].sum())
         return UnitResult(u, values, rays, time.perf_counter() - t0, self.packed.n_triangles)
