@@ -168,9 +168,13 @@ def nearest_shape(shapes: wp.array(dtype=ShapeK), n_shapes: int, o: wp.vec3, d: 
 
 
 @wp.func
-def shape_hit(s: ShapeK, o: wp.vec3, d: wp.vec3, unit_roundoff: float) -> Hit:
-    """The full hit record on shape ``s``, known to be the closest."""
-    h = intersect_shape(s, o, d, 0.0, 1.0e30)
+def shape_hit(s: ShapeK, o: wp.vec3, d: wp.vec3, t: float, unit_roundoff: float) -> Hit:
+    """The full hit record on shape ``s``, known to be the closest, at the distance ``t``
+    that :func:`nearest_shape` found. A sphere's point and normal need only t (its roots are
+    not solved again); the other shapes are intersected again for their face and uv."""
+    h = make_hit(t, wp.vec3(0.0), wp.vec2(0.0, 0.0), 0)
+    if s.kind != SHAPE_SPHERE:
+        h = intersect_shape(s, o, d, 0.0, 1.0e30)
     p, n, err = refined_point(s, o, d, h, unit_roundoff)
     best = Hit()
     best.found = 1
@@ -204,7 +208,7 @@ def intersect_scene(geo: GeometryK, o: wp.vec3, d: wp.vec3, tmax: float) -> Hit:
         if hm.found != 0:
             return hm
     if i >= 0:
-        return shape_hit(geo.shapes[i], o, d, float(geo.unit_roundoff))
+        return shape_hit(geo.shapes[i], o, d, t, float(geo.unit_roundoff))
     return none
 
 
