@@ -113,7 +113,9 @@ def _parse(argv):
                     help="the 'all threads' count (default: one per core)")
     ap.add_argument("--meshes", default="ico6,ico8", help="comma-separated: ico6, ico8")
     ap.add_argument("--size", type=int, default=512)
-    ap.add_argument("--json", default=None, help="also write the rows to this JSON file")
+    ap.add_argument("--rows-json", default=None, metavar="FILE",
+                    help="also write the rows (with each stage's milliseconds) to this JSON "
+                         "file (--json, after the name as before it, prints the JSON lines)")
     ap.add_argument("--peers", action="store_true", help="also run OpenGL (moderngl on Mesa "
                     "llvmpipe, ~/.venvs/peer-gl) before and after ours, in this run")
     ap.add_argument("--peers-dir", default=None, help="folder of the peer scripts (default "
@@ -223,7 +225,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{'ok' if peak <= RSS_LIMIT_MIB else 'OVER'}")
     print("peer: OpenGL (moderngl) on Mesa llvmpipe, both cores: run = the median of its runs "
           "before and after ours (--peers), quoted = BENCHMARKS.md; ratio = our fps / peer fps")
-    if a.json:
-        write_text(a.json, json.dumps(dict(rows=rows, peak_rss_mib=peak,
+    if a.rows_json:
+        write_text(a.rows_json, json.dumps(dict(rows=rows, peak_rss_mib=peak,
                                            cpu_count=os.cpu_count()), indent=1))
     return 0
