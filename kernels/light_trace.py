@@ -32,7 +32,8 @@ from kernels.polarised import (BRANCH_FRESNEL, BRANCH_MIRROR, BRANCH_TRANS, scal
                                stokes_through, unpolarised_rows, weights_of)
 from kernels.geometry import abs3, gamma
 from kernels.sampling import basis_around, cosine_hemisphere, uniform_sphere
-from kernels.rng import PHOTON_BOUNCE, PHOTON_EMIT, PHOTON_LENS_U, PHOTON_LENS_V, rand01
+from kernels.rng import (PHOTON_BOUNCE, PHOTON_EMIT, PHOTON_LENS_U, PHOTON_LENS_V,
+                         WEYL_LAMBDA, lattice1, photon_lambda_rotation, rand01)
 from kernels.ray_query import intersect_scene, spawn_point
 from kernels.scene_query import absorption4, max4, medium_top, shadow_transmittance, surface_colour
 from kernels.shading import phong_lobe, retro_lobe
@@ -269,16 +270,21 @@ def photon_stokes(sc: SceneK, ev: SurfaceEvent, material: int, which: int, q: fl
 
 
 @wp.func
-def new_photon(sc: SceneK, k: int, n_total: int, mode: int):
+def new_photon(sc: SceneK, k: int, n_total: int, mode: int, rot_lambda: wp.uint32):
     """Photon k of n_total, emitted from a light chosen by power: whether there is one, its
-    origin, direction, weights and wavelengths, and whether it splats at its first surface."""
+    origin, direction, weights and wavelengths, and whether it splats at its first surface.
+
+    The hero wavelengths of the photons k = 0, 1, 2, ... follow the golden ratio's sequence,
+    rotated once per render (``rot_lambda``, Cranley–Patterson): each photon's is uniform in
+    the light's sampling domain, so any photon count is unbiased, and every prefix of them is
+    evenly spread, so a render of any count, or one stopped early, samples the whole
+    spectrum (through a dispersive prism only the heroes go on)."""
     li, p_light = choose_light(sc, rand01(sc.seed, k, PHOTON_EMIT, 0))
     L = sc.lights[li]
     o, d, g = emit_photon(L, rand01(sc.seed, k, PHOTON_EMIT, 1),
                           rand01(sc.seed, k, PHOTON_EMIT, 2), rand01(sc.seed, k, PHOTON_EMIT, 3),
                           rand01(sc.seed, k, PHOTON_EMIT, 4), float(sc.geo.unit_roundoff))
-    wl = sample_photon_wavelengths(sc, li, (float(k % 65536)
-                                            + rand01(sc.seed, k, PHOTON_EMIT, 5)) / 65536.0)
+    wl = sample_photon_wavelengths(sc, li, lattice1(k, rot_lambda, WEYL_LAMBDA))
     S = spectrum4(sc.spectra, L.spectrum, wl.lam)
     w = wp.vec4(0.0)
     for i in range(N_HERO):
@@ -298,8 +304,9 @@ def trace_photon_range(sc: SceneK, cam: CameraK, film: wp.array(dtype=wp.vec3), 
     in here, with the bounces: the compiler keeps this function out of line, so it takes the
     scene struct by value once per batch, not once per photon."""
     rays = int(0)
+    rot_lambda = photon_lambda_rotation(sc.seed)
     for k in range(k0, k1):
-        ok, o, d, w, wl, direct = new_photon(sc, k, n_total, mode)
+        ok, o, d, w, wl, direct = new_photon(sc, k, n_total, mode, rot_lambda)
         if not ok:
             continue
         lam = wl.lam

@@ -5,7 +5,8 @@ the tiling, the number of threads or the device. A pixel's camera samples follow
 Kronecker sequence in 32-bit fixed point: the R2 sequence (Roberts 2018) for the position
 and the golden ratio's for the hero wavelength, rotated per pixel (Cranley–Patterson), so
 every prefix of them is evenly spread (a render stopped early is as good as one planned for
-the samples it has).
+the samples it has). The light tracer's photons k = 0, 1, ... take their hero wavelengths from
+the golden ratio's sequence too, rotated once per render.
 
 The table of dimensions
 -----------------------
@@ -16,7 +17,8 @@ stream            coordinates                                  hash input
 ================  ===========================================  ===============================
 camera            lens u, lens v                               ``rand01(seed, pixel, s, 4|5)``
 pixel constants   sequence rotations x, y, wavelength          ``hash4(seed, pixel, 7, 1|2|3)``
-photon emission   light pick, position/direction (4), λ jitter ``rand01(seed, k, 1, 0..5)``
+photon emission   light pick, position/direction (4)           ``rand01(seed, k, 1, 0..4)``
+photon λ          the sequence's rotation, once per render     ``hash4(seed, −1, 1, 5)``
 photon bounce     event choice, roulette, lens u, v (splat)    ``rand01(seed, k, 2 + depth, 0..3)``
 STREAM_LIGHT      direct light: (branch, light i, sample j, a)  ``event_rand(..., i·2048 + 2j + a)``
 STREAM_LOBE       a sampled lobe (frosted glass): (branch, a)   ``event_rand(..., a)``
@@ -55,6 +57,8 @@ PHOTON_EMIT = 1             # the sample slot of a photon's emission; bounce d u
 PHOTON_BOUNCE = 2
 PHOTON_LENS_U = 2           # a splat's point on a thin lens (axes of a photon bounce slot)
 PHOTON_LENS_V = 3
+PHOTON_GLOBAL = -1          # the photon index of a render's photon constants (k >= 0 else)
+PHOTON_ROT_LAMBDA = 5
 
 BRANCH_BITS = 24
 LIGHT_SAMPLE_STRIDE = 2048  # index = light·2048 + 2·sample + axis (samples <= 1024)
@@ -118,3 +122,9 @@ def light_index(light: int, k: int, axis: int) -> int:
 def lattice1(sample: int, rot: wp.uint32, a: wp.uint32) -> float:
     """frac(rot + sample·a) in 32-bit fixed point: exact for any sample count."""
     return u32_to_unit(rot + wp.uint32(sample) * a)
+
+
+@wp.func
+def photon_lambda_rotation(seed: int) -> wp.uint32:
+    """The rotation of the photons' wavelength sequence: one per render (seed)."""
+    return hash4(seed, PHOTON_GLOBAL, PHOTON_EMIT, PHOTON_ROT_LAMBDA)

@@ -224,6 +224,23 @@ def test_photon_render_is_reproducible_across_threads():
     assert np.array_equal(a, b)
 
 
+@pytest.mark.parametrize("photons", [20_000, 100_000])
+def test_a_white_beams_spectrum_is_whole_at_any_photon_count(photons):
+    """Through the prism only each photon's hero wavelength goes on, so the heroes of any
+    photon count must cover the spectrum: the band's X, Y and Z (its colour and power) are
+    those of a long render of another seed, for counts that are no multiple of anything
+    (a stratification over a fixed number of photons left a part of the spectrum out)."""
+    def band_xyz(n, seed):
+        data = _screen_view(newton_prism(), 96, 96)
+        data["render"]["seed"] = seed
+        return render_combined(data, integrator="light", photons=n).xyz
+
+    ref = band_xyz(2_000_000, 1)
+    band = ref[..., 1] > 0.1 * ref[..., 1].max()
+    ratio = band_xyz(photons, 0)[band].sum(0) / ref[band].sum(0)
+    np.testing.assert_allclose(ratio, 1.0, atol=0.05)
+
+
 FORWARD_SCENES = [n for n in scenes.names()
                   if load_scene(n).model.render.integrator != "whitted"]
 
