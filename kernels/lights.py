@@ -32,10 +32,24 @@ def spot_factor(L: LightK, l: wp.vec3) -> float:
 
 
 @wp.func
+def strata_columns(n: int) -> int:
+    """The columns of a grid of exactly n strata: n's largest divisor at most √n (m × m for
+    a square n, 1 × n strips for a prime)."""
+    m = int(wp.sqrt(float(n)))
+    if (m + 1) * (m + 1) <= n:      # √ of a large square rounded down
+        m += 1
+    while m > 1 and n % m != 0:
+        m -= 1
+    return wp.max(m, 1)
+
+
+@wp.func
 def stratum(k: int, n: int, u1: float, u2: float) -> wp.vec2:
-    """The k-th of n jittered strata of the unit square (m × m with m = ceil(√n))."""
-    m = int(wp.ceil(wp.sqrt(float(n))))
-    return wp.vec2((float(k % m) + u1) / float(m), (float((k / m) % m) + u2) / float(m))
+    """The k-th of n jittered strata of the unit square, a grid of exactly n cells (a grid
+    of ceil(√n)² cells would leave some unsampled, and the light's part under them dark)."""
+    cols = strata_columns(n)
+    rows = n / cols
+    return wp.vec2((float(k % cols) + u1) / float(cols), (float(k / cols) + u2) / float(rows))
 
 
 @wp.func
