@@ -98,8 +98,9 @@ def test_s1_peers_print_this_runs_median_or_say_they_are_missing(capsys):
     line = next(ln for ln in out.splitlines() if "Mitsuba 3 llvm_ad_spectral  " in ln
                 and "in this run" not in ln and "(0.40" in ln)
     assert "0.50 s" in line and "ratio  0.50" in line
-    # why it did not run depends on this machine (tested one by one below)
-    assert "LuxCoreRender PATHCPU (side by side): not " in out
+    # why it has no figure depends on this machine (not installed, or installed: it ran
+    # and printed none); the reasons are tested one by one below
+    assert "LuxCoreRender PATHCPU (side by side): " in out
 
 
 def test_a_peer_not_run_says_which_step_is_missing(tmp_path):
