@@ -207,9 +207,9 @@ def trace_whitted(sc: SceneK, cam: CameraK, so: wp.array(dtype=wp.vec3),
     path length from the eye for eq. (5); polarised: the measurement rows and their frame)
     is a set of local arrays that :func:`whitted_pixels` allocates once for all its pixels:
     zeroing them for every sample would cost more than the rays, and for every pixel about
-    350 ns a pass (``spectral bench stages``). The sample loop is in here, not in the kernel, so that this
-    function, which the compiler keeps out of line, takes the scene struct by value once per
-    pixel and pass rather than once per sample. What a surface does is
+    300 ns a pass (``spectral bench stages``). The sample loop is in here, not in the
+    kernel, so that this function, which the compiler keeps out of line, takes the scene
+    struct by value once per pixel and pass rather than once per sample. What a surface does is
     :func:`kernels.interface.surface_event`; this loop adds the local terms of eq. (11) and
     pushes the branches it returns (mirror, Fresnel reflection, transmission).
     """

@@ -62,9 +62,13 @@ def test_the_luxcore_script_runs_on_its_own():
 
 def test_a_missing_luxcore_is_said_not_failed(monkeypatch, tmp_path, capsys):
     monkeypatch.setattr(light, "LUX_ENV", str(tmp_path / "no-such-venv"))
-    assert light.main(["--quick", "--size", "48x36", "--peers", "--lux-max", "0.1"]) == 0
-    out = capsys.readouterr().out
-    assert "LuxCoreRender P1 (side by side): not available" in out
+    assert light.main(["--quick", "--size", "48x36", "--peers", "--lux-max", "0.1",
+                       "--peers-dir", str(tmp_path)]) == 0
+    assert "LuxCoreRender P1 (side by side): not available" in capsys.readouterr().out
+    # no peers folder: its common.py (LuxCore's P1 scene) is what is missing
+    assert light.main(["--quick", "--size", "48x36", "--peers", "--lux-max", "0.1",
+                       "--peers-dir", str(tmp_path / "nowhere")]) == 0
+    assert "not run: its script common.py was not found" in capsys.readouterr().out
 
 
 def test_a_bad_lux_max_is_one_line_and_status_2(capsys):
