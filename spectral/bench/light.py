@@ -84,9 +84,11 @@ def main(argv: list[str]) -> int:
         print(f"scaling {n_all} threads / 1: {rates[n_all] / rates[1]:.2f}x")
 
     print("clean band on newton-prism (P1):")
+    before = record.load()
     steps = [125_000 * 2 ** k for k in range(6 if not a.quick else 4)]
     clean_at = _ours_clean(scene, n_all, steps, 16 if not a.quick else 4, a.clean)
     print(f"time to a clean band (< {100 * a.clean:.0f} % RMS): {_when(clean_at)}")
+    _record_clean("ours newton-prism (P1)", n_all, clean_at, before)
     if a.peers:
         _side_by_side(a, n_all)
     else:
@@ -94,6 +96,15 @@ def main(argv: list[str]) -> int:
         print(f"  LuxCoreRender ~{lux:.0f} s on its own P1 scene (quoted from BENCHMARKS.md, "
               "judged by eye; --peers measures it as ours)")
     return 0
+
+
+def _record_clean(who: str, threads: int, at: tuple[int, float] | None,
+                  before: float) -> None:
+    """A time to a clean band as a measurement of its own (``--json``); ``first_step`` 1
+    when the first step was clean already (the time is then a bound)."""
+    if at is not None:
+        record.measured("light", f"{who} time to a clean band", threads, at[1], before,
+                        first_step=float(at[0] == 0))
 
 
 def _when(at: tuple[int, float] | None) -> str:
@@ -190,6 +201,7 @@ def _luxcore(a, tmp: str) -> tuple[dict, list[dict], list[np.ndarray]] | None:
 def _side_by_side(a, n_all: int) -> None:
     """LuxCore's P1 rendered by LuxCore and by us, in this run, each against its own
     converged image; the two times to a clean band and their ratio."""
+    before = record.load()
     with tempfile.TemporaryDirectory() as tmp:
         got = _luxcore(a, tmp)
     if got is None:
@@ -210,6 +222,8 @@ def _side_by_side(a, n_all: int) -> None:
     steps = [31_250 * 2 ** k for k in range(8 if not a.quick else 5)]
     ours_at = _ours_clean(lux_scene(rec, steps[0]), n_all, steps, 16 if not a.quick else 4,
                           a.clean)
+    _record_clean("ours on LuxCore's P1", n_all, ours_at, before)
+    _record_clean("LuxCoreRender P1", 2, lux_at, before)
     print(f"time to a clean band on LuxCore's P1: ours {_when(ours_at)}, "
           f"LuxCoreRender {_when(lux_at)}{_ratio(ours_at, lux_at)}")
 

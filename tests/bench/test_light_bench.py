@@ -87,3 +87,19 @@ def test_luxcore_and_ours_render_its_p1_in_one_run(capsys):
     errors = [float(line.split("error")[1].strip(" %")) for line in rows]
     assert len(errors) == 2 and errors[1] < errors[0]          # twice the time, less noise
     assert "time to a clean band on LuxCore's P1: ours" in out
+
+
+def test_json_gives_the_rates_and_the_time_to_a_clean_band(capsys):
+    import json
+
+    from spectral.cli import main
+
+    assert main(["bench", "light", "--json", "--quick", "--size", "48x36", "--clean",
+                 "0.5"]) == 0
+    records = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    rates = [r for r in records if r["who"] == "ours newton-prism (P1)"]
+    assert sorted(r["threads"] for r in rates)[0] == 1      # and all threads, if more
+    assert all(r["photons_per_s"] > 0 and {"load_before", "load_after"} <= set(r)
+               for r in rates)
+    clean = [r for r in records if r["who"].endswith("time to a clean band")]
+    assert len(clean) == 1 and clean[0]["seconds"] > 0     # 50 %: clean at once
