@@ -5,9 +5,10 @@ and the time to a clean band: the photon count is doubled until the band's relat
 error against a converged reference (16× the photons of the last step) falls below
 ``--clean`` (5 % by default), over the pixels where the reference band is at least 10 % of
 its peak. LuxCoreRender takes about 20 s for a clean P1 band on this kind of machine
-(BENCHMARKS.md); ``--peers`` measures it in the same run, the same way, each renderer against
-its own converged image (:mod:`spectral.bench.lux_p1`). Each error is net of the reference's
-own noise (see :func:`band_error`).
+(BENCHMARKS.md, judged by eye). ``--peers`` measures it in the same run: LuxCore renders its
+own P1 scene (:mod:`spectral.bench.lux_p1`, which also reports the scene), ours renders the
+same scene rebuilt (:func:`lux_scene`), and both are judged the same way, each against its
+own converged image of another seed, net of that reference's noise (:func:`band_error`).
 """
 
 from __future__ import annotations
