@@ -4,9 +4,12 @@ Each sample returns the direction towards the light ``l``, the distance to it, a
 light's "I" of eq. (2) at the point as a spectrum over the four wavelengths: what multiplies
 Kd·cos θ and Ks·cos^p α. Point and spot lights give I·S(λ)·falloff (radiant intensity;
 falloff 1/d² by default, eq. (5)'s 1/(R + k) as an option); a directional light gives its
-irradiance; area lights give L·cos θ_l·A/d² per sample (one sample of N, divided by N), so a
-surface with kd = ρ/π has the Lambertian radiance ρ·E/π. A path tracer also needs the
-density each area-light point was drawn with, to weigh it against BSDF sampling, and the
+irradiance; area lights give L/pdf per sample (one sample of N, divided by N), so a surface
+with kd = ρ/π has the Lambertian radiance ρ·E/π. A rectangle's points are drawn uniformly
+over its area (pdf = d²/(cos θ_l·A) per solid angle); a sphere seen from outside is drawn
+uniformly over the cone of directions it fills (pdf = 1/(2π(1 − cos θ_max)), pbrt-v4's
+Sphere::Sample), which wastes no sample on its far side and has little variance left. A path
+tracer also needs these densities, to weigh light samples against BSDF sampling, and the
 irradiance inside a beam (:func:`beam_irradiance`).
 """
 
@@ -14,6 +17,7 @@ import warp as wp
 
 from kernels.codes import (ATTEN_EQ5, BEAM_SLIT, LIGHT_DIRECTIONAL, LIGHT_POINT, LIGHT_RECT,
                            LIGHT_SPHERE, LIGHT_SPOT)
+from kernels.sampling import basis_around
 from kernels.shading import light_falloff
 from kernels.spectra import spectrum4
 from kernels.structs import LightK, SceneK
@@ -81,6 +85,9 @@ def sample_light_at(sc: SceneK, L: LightK, p: wp.vec3, eye_dist: float, st: wp.v
         if L.kind == LIGHT_SPOT:
             f = f * spot_factor(L, l)
         return l, dist, S * f, 0.0
+    if L.kind == LIGHT_SPHERE and sphere_outside(L, p):
+        l, dist, pdf = sphere_cone_sample(L, p, st)
+        return l, dist, S * (1.0 / (pdf * float(n))), pdf
     q = wp.vec3(0.0)
     nl = wp.vec3(0.0)
     area = float(0.0)
@@ -108,9 +115,49 @@ def sample_light_at(sc: SceneK, L: LightK, p: wp.vec3, eye_dist: float, st: wp.v
 
 
 @wp.func
-def area_light_pdf(L: LightK, cos_l: float, dist: float) -> float:
-    """The solid-angle density :func:`sample_light_at` draws a point of area light L with,
-    seen at distance ``dist`` and cosine ``cos_l`` on the light: d²/(cos θ_l·A)."""
+def sphere_outside(L: LightK, p: wp.vec3) -> bool:
+    """Whether p is clear of the sphere light (then its cone is sampled)."""
+    oc = L.position - p
+    return wp.dot(oc, oc) > L.radius * L.radius * 1.0001
+
+
+@wp.func
+def sphere_cone(L: LightK, p: wp.vec3):
+    """The cone a sphere light fills seen from p outside it: (axis, distance to the centre,
+    cos θ_max, 1 − cos θ_max); 1 − cos θ_max as sin²/(1 + cos), which keeps its digits for
+    a small or far sphere."""
+    oc = L.position - p
+    dc = wp.length(oc)
+    sin2 = wp.min(L.radius * L.radius / (dc * dc), 1.0)
+    cos_max = wp.sqrt(1.0 - sin2)
+    return oc / dc, dc, cos_max, sin2 / (1.0 + cos_max)
+
+
+@wp.func
+def sphere_cone_sample(L: LightK, p: wp.vec3, st: wp.vec2):
+    """A direction uniform in the cone of sphere light L seen from p: (l, distance to the
+    sphere along it, solid-angle pdf)."""
+    w, dc, cos_max, one_minus = sphere_cone(L, p)
+    one_minus_t = st[0] * one_minus                  # 1 − cos θ, uniform over the cone
+    cos_t = 1.0 - one_minus_t
+    sin2_t = one_minus_t * (2.0 - one_minus_t)
+    sin_t = wp.sqrt(wp.max(sin2_t, 0.0))
+    phi = 2.0 * wp.pi * st[1]
+    b1, b2 = basis_around(w)
+    l = wp.normalize(w * cos_t + b1 * (sin_t * wp.cos(phi)) + b2 * (sin_t * wp.sin(phi)))
+    # the nearer crossing of the sphere along l
+    dist = dc * cos_t - wp.sqrt(wp.max(L.radius * L.radius - dc * dc * sin2_t, 0.0))
+    return l, dist, 1.0 / (2.0 * wp.pi * one_minus)
+
+
+@wp.func
+def area_light_pdf(L: LightK, p: wp.vec3, cos_l: float, dist: float) -> float:
+    """The solid-angle density :func:`sample_light_at` draws a direction towards area light
+    L with, seen from p at distance ``dist`` and cosine ``cos_l`` on the light: a sphere's
+    cone density from outside it, else d²/(cos θ_l·A)."""
+    if L.kind == LIGHT_SPHERE and sphere_outside(L, p):
+        w, dc, cos_max, one_minus = sphere_cone(L, p)
+        return 1.0 / (2.0 * wp.pi * one_minus)
     area = float(0.0)
     if L.kind == LIGHT_RECT:
         area = wp.length(wp.cross(L.u, L.v))

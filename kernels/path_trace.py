@@ -110,7 +110,7 @@ def emitted(sc: SceneK, hit: Hit, ng: wp.vec3, front: bool, d: wp.vec3, lam: wp.
         return wp.vec4(0.0)
     Le = spectrum4(sc.spectra, m.emit, lam) * m.emit_scale
     if hit.light >= 0 and pdf_prev > 0.0:
-        pl = area_light_pdf(sc.lights[hit.light], wp.dot(-d, ng), hit.t)
+        pl = area_light_pdf(sc.lights[hit.light], hit.p - d * hit.t, wp.dot(-d, ng), hit.t)
         Le = Le * power_heuristic(pdf_prev, pl)
     return Le
 
