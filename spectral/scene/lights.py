@@ -74,7 +74,8 @@ class AreaLight(_Light):
         1.0, "Radiance L leaving the surface, the same in every direction.",
         unit="W/(m²·sr)")
     samples: Annotated[int, Field(ge=1, le=1024)] = described(
-        4, "Shadow rays per shaded point (stratified over the surface).")
+        4, "Shadow rays per shaded point, stratified: over a rectangle's area, or over the "
+        "cone of directions a sphere fills seen from the point.")
 
     @model_validator(mode="after")
     def _geom(self) -> "AreaLight":
