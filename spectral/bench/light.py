@@ -151,11 +151,16 @@ def _ours_clean(scene, n_all: int, steps: list[int], ref_factor: int,
 
 def lux_scene(rec: dict, photons: int) -> dict:
     """LuxCore's P1 (the record lux_p1.py prints) as a scene of ours: the same camera, film,
-    prism, glass and screen, and a round beam for its laser (white: the flat spectrum E).
+    prism (from its bounds: apex up, along z), glass and screen, and a round beam for its
+    laser (white: the flat spectrum E).
     LuxCore's field of view spans the image's wider side, ours its height (checked: the
     band's centroid then falls on the same pixel in both)."""
     a_, b_ = rec["cauchy"]
     w, h = rec["width"], rec["height"]
+    (x0, y0, z0), (x1, y1, z1) = rec["prism_bounds"]
+    prism = {"type": "prism", "side": x1 - x0, "length": z1 - z0,
+             "apex_deg": math.degrees(2.0 * math.atan(0.5 * (x1 - x0) / (y1 - y0))),
+             "base_center": [(x0 + x1) / 2, y0, (z0 + z1) / 2], "material": "glass"}
     fov = math.degrees(2.0 * math.atan(math.tan(math.radians(rec["fov_deg"]) / 2.0)
                                        * h / max(w, h)))
     ys = [p[1] for p in rec["screen"]]
@@ -171,8 +176,7 @@ def lux_scene(rec: dict, photons: int) -> dict:
         "lights": [{"type": "beam", "shape": "round", "origin": rec["laser_origin"],
                     "direction": rec["laser_direction"], "radius": rec["laser_radius"],
                     "power": 1.0, "spectrum": "E"}],
-        "objects": [{"type": "prism", "side": 1.0, "apex_deg": 60.0, "length": 2.0,
-                     "base_center": [0.0, 0.0, 0.0], "material": "glass"},
+        "objects": [prism,
                     {"type": "plane", "point": [rec["screen"][0][0], (min(ys) + max(ys)) / 2,
                                                 (min(zs) + max(zs)) / 2],
                      "normal": [-1.0, 0.0, 0.0], "u_axis": [0.0, 1.0, 0.0],

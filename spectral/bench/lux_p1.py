@@ -29,8 +29,11 @@ SCREEN = [(3, -3, -1.5), (3, -3, 1.5), (3, 1.5, 1.5), (3, 1.5, -1.5)]   # matte,
 
 
 def scene_record(c) -> dict:
-    """What the scene is, for the benchmark to build it for our renderer too."""
+    """What the scene is, for the benchmark to build it for our renderer too (the prism by
+    its bounds: apex up, extruded along z)."""
+    pv = np.asarray(c.prism_mesh("z")[0], float)
     return {"width": W, "height": H, "eye": EYE, "look_at": LOOK_AT, "fov_deg": FOV,
+            "prism_bounds": [pv.min(0).tolist(), pv.max(0).tolist()],
             "laser_origin": [float(x) for x in c.LASER_P],
             "laser_direction": [float(x) for x in c.LASER_D], "laser_radius": RADIUS,
             "cauchy": [float(x) for x in c.P_CAUCHY], "screen": SCREEN, "screen_kd": 0.8}

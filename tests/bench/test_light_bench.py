@@ -15,7 +15,8 @@ HAVE_LUX = (Path.home() / ".venvs" / "peer-lux" / "bin" / "python").exists()
 
 # The record lux_p1.py prints, with the peers folder's P1 (common.py) as of December 2026.
 RECORD = {"width": 512, "height": 384, "eye": [-0.5, 0.5, 6.0], "look_at": [1.6, -0.7, 0.0],
-          "fov_deg": 40.0, "laser_origin": [-4.0393, -0.8422, 0.0],
+          "fov_deg": 40.0, "prism_bounds": [[-0.5, 0.0, -1.0], [0.5, 0.8660254, 1.0]],
+          "laser_origin": [-4.0393, -0.8422, 0.0],
           "laser_direction": [0.94783, 0.31877, 0.0], "laser_radius": 0.04,
           "cauchy": [1.5, 0.03], "screen_kd": 0.8,
           "screen": [[3, -3, -1.5], [3, -3, 1.5], [3, 1.5, 1.5], [3, 1.5, -1.5]]}
@@ -40,7 +41,9 @@ def test_luxcores_scene_is_ours_with_its_field_of_view_on_the_wider_side():
     # LuxCore's 40° spans the 512 px side; ours spans the height: tan(v/2) = tan(20°)·384/512
     assert math.tan(math.radians(data["camera"]["fov_deg"]) / 2) == pytest.approx(
         math.tan(math.radians(20.0)) * 384 / 512)
-    screen = data["objects"][1]
+    prism, screen = data["objects"]
+    assert prism["side"] == 1.0 and prism["length"] == 2.0 and prism["base_center"] == [0, 0, 0]
+    assert prism["apex_deg"] == pytest.approx(60.0, abs=1e-5)          # equilateral
     assert screen["point"] == [3, -0.75, 0.0] and screen["size"] == [4.5, 3.0]
     loaded = load_scene(data)
     assert loaded.model.render.width == 512 and loaded.model.lights[0].radius == 0.04
