@@ -26,6 +26,7 @@ from spectral.bench import record
 from spectral.bench.peers import not_available, peers_dir, quoted, run_peer_rows
 from spectral.device import default_threads
 from spectral.errors import ParameterError
+from spectral.physics.colour import luminance_weights
 from spectral.render import render
 from spectral.scene import load_scene
 
@@ -215,7 +216,7 @@ def _side_by_side(a, n_all: int) -> None:
     print(f"\nLuxCore's P1 (the peers folder's scene: a laser of {rec['laser_radius']} m "
           f"radius, {rec['width']}x{rec['height']}), both renderers in this run:")
     ref, n_ref = films[0], rows[0]["samples"]
-    band = _band(ref @ np.array([0.2126, 0.7152, 0.0722], np.float32))   # luminance
+    band = _band(ref @ luminance_weights().astype(np.float32))          # Y of linear sRGB
     print(f"  LuxCoreRender BIDIRCPU: relative RMS error over {band.sum():,} band pixels "
           f"against its own {rows[0]['seconds']:.0f} s film (less its own noise)")
     lux_at = None

@@ -18,7 +18,7 @@ import time
 
 from spectral.bench import record
 from spectral.device.pack import pack_scene
-from spectral.device.runtime import pixels_per_thread, wp
+from spectral.device.runtime import launch_camera, wp
 from spectral.scene import load_scene
 
 
@@ -30,14 +30,13 @@ def _time(kernel, packed, n: int, spp: int, per_launch: int, runs: int, stage=No
     w, h = packed.width, packed.height
     out = wp.zeros(n, dtype=wp.vec3, device="cpu")
     rays = wp.zeros(n, dtype=int, device="cpu")
-    per = pixels_per_thread("cpu", w) if per is None else per
+    extra = [] if stage is None else [stage]
     times = []
     for _ in range(runs):
         t0 = time.perf_counter()
         for s0 in range(0, spp, per_launch):
-            args = [sc, cam, 0, 0, w, n, per, s0, min(spp, s0 + per_launch)]
-            args += [] if stage is None else [stage]
-            wp.launch(kernel, dim=-(-n // per), device="cpu", inputs=[*args, out, rays])
+            launch_camera(kernel, "cpu", sc, cam, (0, 0, w, h), s0, min(spp, s0 + per_launch),
+                          out, rays, *extra, per=per)
         wp.synchronize_device("cpu")
         times.append(time.perf_counter() - t0)
     assert h * w == n

@@ -43,7 +43,7 @@ def _init_quietly() -> None:
 
 _init_quietly()
 
-__all__ = ["wp", "check_device", "pixels_per_thread"]
+__all__ = ["wp", "check_device", "launch_camera", "pixels_per_thread"]
 
 
 def check_device(device: str) -> None:
@@ -65,3 +65,15 @@ def pixels_per_thread(device: str, row: int) -> int:
     a thread a pixel, for parallelism. The pixels and their sums are the same either way.
     """
     return 1 if device.startswith("cuda") else max(int(row), 1)
+
+
+def launch_camera(kernel, device: str, scene, camera, tile: tuple[int, int, int, int], s0: int,
+                  s1: int, out, rays, *extra, per: int | None = None) -> None:
+    """Launch a camera kernel (kernels.whitted.render_whitted, kernels.path_trace.render_path,
+    kernels.stages.render_stage) over samples [s0, s1) of the tile (x, y, w, h): its sums
+    into ``out`` and ``rays``, one entry a pixel of the tile. ``extra`` are the kernel's own
+    arguments after s1; ``per`` pixels a thread, by default :func:`pixels_per_thread`'s."""
+    x, y, w, h = tile
+    per = pixels_per_thread(device, w) if per is None else per
+    wp.launch(kernel, dim=-(-w * h // per), device=device,
+              inputs=[scene, camera, x, y, w, w * h, per, s0, s1, *extra, out, rays])

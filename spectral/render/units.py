@@ -68,7 +68,7 @@ class Runner:
     """The packed scene and kernels of one render on one device."""
 
     def __init__(self, job: Job):
-        from spectral.device.runtime import check_device, wp  # noqa: I001  (quiet init first)
+        from spectral.device.runtime import check_device, launch_camera, wp  # noqa: I001
         from spectral.device.pack import pack_scene
 
         self.job = job
@@ -100,6 +100,7 @@ class Runner:
                                     job.loaded.model.render.photon_radius_px)
         self._local = threading.local()  # launch buffers, one set per worker thread
         self._wp = wp
+        self._launch_camera = launch_camera
 
     def _buffers(self, track: int) -> tuple:
         wp, dev, plan = self._wp, self.job.device, self.job.plan
@@ -144,10 +145,8 @@ class Runner:
         else:
             out, rays_buf = bufs
             x, y, w, h = t.regions[u.slot]
-            from spectral.device.runtime import pixels_per_thread
-            per = pixels_per_thread(dev, w)
-            wp.launch(self._kernels[u.track], dim=-(-w * h // per), device=dev,
-                      inputs=[sc, cam, x, y, w, w * h, per, a, b, out, rays_buf])
+            self._launch_camera(self._kernels[u.track], dev, sc, cam, (x, y, w, h), a, b, out,
+                                rays_buf)
             values = out.numpy()[:w * h].reshape(h, w, 3).copy()
             rays = int(rays_buf.numpy()[:w * h].sum())
         return UnitResult(u, values, rays, time.perf_counter() - t0, self.packed.n_triangles)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from spectral.device.pack import pack_scene
-from spectral.device.runtime import pixels_per_thread, wp
+from spectral.device.runtime import launch_camera, pixels_per_thread, wp
 from spectral.scene import load_scene
 
 SIZE = (20, 14)
@@ -16,12 +16,11 @@ TILES = [(12, 8, 13, 9),  # runs 5 columns and 3 rows past the image's edge
 
 
 def _launch(kernel, packed, tile, per: int) -> tuple[np.ndarray, np.ndarray]:
-    x0, y0, tw, th = tile
+    _, _, tw, th = tile
     n = tw * th
     out = wp.array(np.full((n + SPARE, 3), -7.0, np.float32), dtype=wp.vec3, device="cpu")
     rays = wp.array(np.full(n + SPARE, -7, np.int32), dtype=int, device="cpu")
-    wp.launch(kernel, dim=-(-n // per), device="cpu",
-              inputs=[packed.scene, packed.camera, x0, y0, tw, n, per, 1, 3, out, rays])
+    launch_camera(kernel, "cpu", packed.scene, packed.camera, tile, 1, 3, out, rays, per=per)
     xyz, r = out.numpy(), rays.numpy()
     assert np.all(xyz[n:] == -7.0) and np.all(r[n:] == -7)
     return xyz[:n].reshape(th, tw, 3), r[:n].reshape(th, tw)
