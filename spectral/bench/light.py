@@ -222,7 +222,8 @@ def _side_by_side(a, n_all: int) -> None:
     lux_at = None
     for k, (r, film) in enumerate(zip(rows[1:], films[1:])):
         err = band_error(film, ref, band, r["samples"] / n_ref)
-        print(f"  halt {r['halt_s']:8.4f} s  {r['seconds']:6.2f} s  error {100 * err:5.2f} %")
+        print(f"  halt {r['halt_s']:8.4f} s  {r['seconds']:6.2f} s  "
+              f"{r['samples']:13,.0f} samples  error {100 * err:5.2f} %")
         if err < a.clean and lux_at is None:
             lux_at = (k, r["seconds"])
     steps = [31_250 * 2 ** k for k in range(8 if not a.quick else 5)]
