@@ -4,7 +4,8 @@ The raw-casting benchmark of BENCHMARKS.md: the 81,920-triangle icosphere
 (``trimesh.creation.icosphere(subdivisions=6)``), 1,000,000 random rays whose origins lie on
 a radius-3 sphere, aimed at random points in a radius-1.2 ball (about 84 % hit); and as many
 coherent rays, a pinhole camera's at distance 3 (one ray per pixel of a square image, the
-sphere filling ~60 % of it). Both mesh structures the tracer has answer them, interleaved
+sphere filling ~60 % of it); and the random rays again, sorted by where they are aimed, so
+that the ratio of the two shows what memory and branch misses cost a random ray. Both mesh structures the tracer has answer them, interleaved
 run by run: the 4-wide BVH (:mod:`kernels.wide_bvh`, the renderer's default) and Warp's
 ``wp.mesh_query_ray``, in one launch and in one launch per thread over equal shares of the
 rays. Prints rays per second beside the peers: with ``--peers``, Embree 4 in the same run
@@ -52,6 +53,26 @@ def _camera_rays(n: int):
     d /= np.linalg.norm(d, axis=1, keepdims=True)
     o = np.tile([0.0, 0.0, 3.0], (side * side, 1))
     return o.astype(np.float32), d.astype(np.float32)
+
+
+def _morton3(q: np.ndarray) -> np.ndarray:
+    """Morton keys of integer cells (n, 3) in [0, 1024)."""
+    key = np.zeros(len(q), np.int64)
+    for bit in range(10):
+        for axis in range(3):
+            key |= ((q[:, axis].astype(np.int64) >> bit) & 1) << (3 * bit + axis)
+    return key
+
+
+def _sorted_rays(o: np.ndarray, d: np.ndarray):
+    """The same rays in Morton order of where they are aimed (3 units along, at the ball
+    they aim into): rays that follow each other cross the same nodes, so the tree is warm in
+    cache and the branches repeat. Each ray does the same work as in random order; what the
+    order saves is what memory and branch misses cost a random ray."""
+    aim = o + 3.0 * d
+    lo, span = aim.min(0), np.ptp(aim, 0) + 1e-9
+    order = np.argsort(_morton3(np.floor((aim - lo) / span * 1023.0)), kind="stable")
+    return o[order], d[order]
 
 
 def _parse(argv):
@@ -144,6 +165,7 @@ def main(argv: list[str]) -> int:
     structures, build = _structures(mesh)
     print(f"4-wide BVH: {f'built in {build:.2f} s' if build > 0.01 else 'from the cache'}")
     sets = {"random": _rays(a.rays), "camera": _camera_rays(a.rays)}
+    sets["sorted"] = _sorted_rays(*sets["random"])
     with tempfile.TemporaryDirectory() as tmp:
         src = _embree_input(Path(tmp), mesh, sets) if a.peers else None
         peer_runs = [run_embree(a, src, sets, n_all)] if a.peers else []
@@ -151,6 +173,11 @@ def main(argv: list[str]) -> int:
         if a.peers:
             peer_runs.append(run_embree(a, src, sets, n_all))
             _embree(peer_runs, ours, n_all)
+    for n in sorted({1, n_all}):
+        r, q = ours["random"][0][("4-wide BVH", n)], ours["sorted"][0][("4-wide BVH", n)]
+        print(f"4-wide BVH, {n} thread{'s' if n > 1 else ''}: the random rays sorted by where "
+              f"they go run {q / r:4.2f}x as fast (the same work per ray: the rest is what "
+              "memory and branch misses cost them)")
     # the quoted peers against our faster structure, at their thread counts, on random rays
     one, many = (_faster(ours["random"][0], n) for n in (1, n_all))
     _quoted(one, many)

@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from spectral.bench import rays
@@ -15,13 +16,13 @@ def test_rays_runs_embree_beside_ours_on_the_same_rays(capsys):
     hits (every hit or miss the same, distances to float32 round-off) and its rates."""
     assert rays.main(["--rays", "20000", "--runs", "1", "--subdivisions", "3", "--peers"]) == 0
     out = capsys.readouterr().out
-    for kind in ("random", "camera"):
+    for kind in ("random", "camera", "sorted"):
         line = next(x for x in out.splitlines() if x.startswith(f"Embree 4 (embreex), {kind}"))
         same, total = (int(x.replace(",", "")) for x in
                        line.split("as ours on ")[1].split(" rays")[0].split(" of "))
         assert total > 19000 and same >= total - 2  # a grazing ray may go either way
         assert float(line.split("distances within ")[1].split()[0]) < 1e-4
-    assert out.count("2 threads, this run:") == 2 and out.count("ours/peer") >= 4
+    assert out.count("2 threads, this run:") == 3 and out.count("ours/peer") >= 6
 
 
 def test_a_missing_peer_is_said_not_failed(monkeypatch, tmp_path, capsys):
@@ -30,11 +31,27 @@ def test_a_missing_peer_is_said_not_failed(monkeypatch, tmp_path, capsys):
     out = capsys.readouterr().out
     assert "Embree 4 (side by side): not available (python3 -m venv " in out
     assert "pip install embreex numpy" in out
-    # both mesh structures, on random and on camera rays, agreeing on every ray
-    for rays_kind in ("random rays", "camera rays"):
+    # both mesh structures, on random, camera and sorted random rays, agreeing on every ray
+    for rays_kind in ("random rays", "camera rays", "sorted rays"):
         assert rays_kind in out
-    assert out.count("agree on 100.0000 % of the rays") == 2
-    assert out.count("4-wide / wp.mesh_query_ray") == 4
+    assert out.count("agree on 100.0000 % of the rays") == 3
+    assert out.count("4-wide / wp.mesh_query_ray") == 6
+    assert out.count("the random rays sorted by where they go run") == 2   # 1 and 2 threads
+
+
+def test_the_sorted_rays_are_the_random_rays_in_another_order():
+    """The sorted set's rate compares with the random set's only if every ray is the same
+    and only the order changed; and the order must actually gather rays aimed alike."""
+    o, d = rays._rays(5000, seed=3)
+    so, sd = rays._sorted_rays(o, d)
+    pair = lambda a, b: np.lexsort(np.hstack([a, b]).T[::-1])
+    assert np.array_equal(np.hstack([o, d])[pair(o, d)], np.hstack([so, sd])[pair(so, sd)])
+    step = lambda a: float(np.median(np.linalg.norm(np.diff(a, axis=0), axis=1)))
+    aim, s_aim = o + 3.0 * d, so + 3.0 * sd
+    assert step(s_aim) < 0.2 * step(aim)          # neighbours aim at nearby points
+    # Morton keys: interleaved bits, x lowest
+    q = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [3, 0, 0], [1023, 1023, 1023]])
+    assert rays._morton3(q).tolist() == [1, 2, 4, 9, (1 << 30) - 1]
 
 
 def test_the_embree_script_runs_on_its_own(tmp_path):
