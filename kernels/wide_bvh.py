@@ -6,7 +6,8 @@ axis by the sign of the direction, which also rejects the empty slots: lo = +inf
 The nearest entered child is visited next, without a trip through the stack; the others
 are pushed without branches (a random ray's outcomes are unpredictable), each with its entry
 distance, and a popped node farther than the closest hit so far is skipped. On the CPU the
-four children's rows are prefetched when their parent is visited. A leaf is one block of four
+four children's rows (and a leaf's faces, for the closest hit's record) are prefetched when
+their parent is visited. A leaf is one block of four
 triangles tested together, in vector lanes, by the watertight test of Woop, Benthin and Wald
 (2013). The arrays are float32 whatever the working precision (the float64 twin keeps
 ``wp.vec4f``), like Warp's own BVH.
@@ -42,8 +43,10 @@ class WideHit:
 
 # A child's rows are fetched into cache when its parent is visited: the nearest is read next,
 # the others when popped, so their misses overlap the parent's work instead of following it
-# (random rays through a tree larger than L2 wait on these loads). A hint only: no result
-# depends on it, and CUDA builds compile it to nothing.
+# (random rays through a tree larger than L2 wait on these loads). A leaf's faces are fetched
+# too where the hit record will read them (the closest hit, not the shadow rays): read only at
+# the end, from an array of their own, they missed the cache on 13 % of a random ray's time.
+# A hint only: no result depends on it, and CUDA builds compile it to nothing.
 @wp.func_native(f"""
 #if !defined(__CUDA_ARCH__)
 if (kid >= 0) {{  // an inner node: its box rows and its children
@@ -51,16 +54,18 @@ if (kid >= 0) {{  // an inner node: its box rows and its children
     __builtin_prefetch(p);
     __builtin_prefetch(p + {16 * NODE_ROWS - 1});
     __builtin_prefetch(children.data + kid);
-}} else {{  // a leaf block: its rows of vertices
+}} else {{  // a leaf block: its rows of vertices, and its faces if a hit record is made
     const char* p = (const char*)(tris.data + {BLOCK_ROWS} * (long long)(-kid - 1));
     __builtin_prefetch(p);
     __builtin_prefetch(p + {8 * BLOCK_ROWS - 1});
     __builtin_prefetch(p + {16 * BLOCK_ROWS - 1});
+    if (with_faces) __builtin_prefetch(faces.data + (-kid - 1));
 }}
 #endif
 """)
 def prefetch_child(boxes: wp.array(dtype=wp.vec4f), children: wp.array(dtype=wp.vec4i),
-                   tris: wp.array(dtype=wp.vec4f), kid: int):
+                   tris: wp.array(dtype=wp.vec4f), faces: wp.array(dtype=wp.vec4i), kid: int,
+                   with_faces: int):
     ...
 
 
@@ -255,7 +260,7 @@ def wide_closest(bvh: WideBVHK, o: wp.vec3f, d: wp.vec3f, tmax: wp.float32) -> W
             near, tnear = nearest_lane(tn)
             if tnear < inf:
                 for k in range(4):
-                    prefetch_child(bvh.boxes, bvh.children, bvh.tris, kids[k])
+                    prefetch_child(bvh.boxes, bvh.children, bvh.tris, bvh.faces, kids[k], 1)
                 for k in range(4):
                     si[sp] = kids[k]
                     sf[sp] = tn[k]
@@ -301,7 +306,7 @@ def wide_any(bvh: WideBVHK, o: wp.vec3f, d: wp.vec3f, tmax: wp.float32) -> bool:
         tn = enter_children(bvh, node, o, inv, tmax)
         kids = bvh.children[node]
         for k in range(4):
-            prefetch_child(bvh.boxes, bvh.children, bvh.tris, kids[k])
+            prefetch_child(bvh.boxes, bvh.children, bvh.tris, bvh.faces, kids[k], 0)
         for k in range(4):
             if tn[k] < inf:
                 si[sp] = kids[k]
