@@ -12,7 +12,7 @@ from kernels.ray_query import intersect_scene
 from kernels.shading import reflection_model
 from kernels.spectra import make_wavelengths, sample_visible
 from kernels.structs import MaterialK, SceneK
-from kernels.wide_bvh import WideBVHK, wide_any, wide_closest
+from kernels.wide_bvh import WideBVHK, node_entry, slab_snippet, wide_any, wide_closest
 
 
 @wp.kernel
@@ -191,3 +191,29 @@ def probe_find_bin(cdf: wp.array2d(dtype=float), guide: wp.array2d(dtype=wp.int3
                    u: wp.array(dtype=float), lo: wp.array(dtype=int)):
     i = wp.tid()
     lo[i] = find_bin(cdf, guide, row, u[i])
+
+
+@wp.func_native(slab_snippet(lanes=False))
+def node_entry_one_lane(boxes: wp.array(dtype=wp.vec4f), node: int, o: wp.vec3f,
+                        inv: wp.vec3f, flip_x: int, flip_y: int, flip_z: int,
+                        tmax: wp.float32) -> wp.vec4f:
+    """:func:`kernels.wide_bvh.node_entry`'s one-lane-at-a-time code (CUDA's and other
+    CPUs'), on any device, so the two can be compared here."""
+    ...
+
+
+@wp.kernel
+def probe_node_entry(boxes: wp.array(dtype=wp.vec4f), node: wp.array(dtype=int),
+                     o: wp.array(dtype=wp.vec3f), inv: wp.array(dtype=wp.vec3f),
+                     tmax: wp.array(dtype=wp.float32), lanes: wp.array(dtype=wp.vec4f),
+                     one_lane: wp.array(dtype=wp.vec4f)):
+    """The entry distances of a node's four children for each ray, by the device's own
+    code of node_entry (SSE lanes on an x86 CPU) and by the one-lane code."""
+    i = wp.tid()
+    v = inv[i]
+    z = wp.float32(0.0)
+    fx = int(v[0] < z)
+    fy = int(v[1] < z)
+    fz = int(v[2] < z)
+    lanes[i] = node_entry(boxes, node[i], o[i], v, fx, fy, fz, tmax[i])
+    one_lane[i] = node_entry_one_lane(boxes, node[i], o[i], v, fx, fy, fz, tmax[i])

@@ -6,7 +6,7 @@ import pytest
 import trimesh
 import warp as wp
 
-from kernels.probes import probe_mesh_query, probe_wide_rays
+from kernels.probes import probe_mesh_query, probe_node_entry, probe_wide_rays
 from spectral.device.meshes import wide_bvh_struct
 
 
@@ -140,3 +140,79 @@ def test_axis_aligned_rays_on_a_box(device, axis):
     outside = (np.abs(a.ravel()) > 1 + 1e-9) | (np.abs(b.ravel()) > 1 + 1e-9)
     np.testing.assert_allclose(t[inside], 4.0, rtol=1e-6)
     assert np.all(t[outside] < 0)
+
+
+def _node_rows(lo, hi):
+    """Nodes' rows as the builder lays them out: lo_x, hi_x, lo_y, hi_y, lo_z, hi_z, each
+    over the four children (lo, hi: (nodes, 4 children, 3))."""
+    rows = np.stack([b[..., axis] for axis in range(3) for b in (lo, hi)], axis=1)
+    return rows.reshape(-1, 4).astype(np.float32)
+
+
+def test_node_entry_is_the_slab_test_in_both_codes(device):
+    """The slab test of one ray against a node's four boxes: the SSE lanes an x86 CPU runs
+    and the one-lane code of CUDA and other CPUs give the same bits as the test written
+    out in float32 numpy; an entered box holds the ray's point at its entry distance, and a
+    box the segment [0, tmax] crosses is never missed."""
+    rng = np.random.default_rng(7)
+    nodes, n = 64, 4000
+    c = rng.uniform(-2, 2, (nodes, 4, 3))
+    h = rng.uniform(0.05, 1.0, (nodes, 4, 3))
+    lo, hi = c - h, c + h
+    lo[:, 3], hi[:, 3] = np.inf, -np.inf                 # an empty slot in every node
+    node = rng.integers(0, nodes, n)
+    o = rng.uniform(-3, 3, (n, 3)).astype(np.float32)
+    o[::7, 1] = lo[node[::7], 0, 1]                      # origins on a box's face
+    d = rng.normal(size=(n, 3))
+    aim = rng.integers(0, 3, n)                          # half the rays aimed at a child
+    d[::2] = (c[node, aim] - o)[::2]
+    d[::5, 0] = 0.0                                      # rays parallel to a face
+    d[::11, 2] = -0.0
+    d = (d / np.linalg.norm(d, axis=1, keepdims=True)).astype(np.float32)
+    with np.errstate(divide="ignore"):                   # wide_bvh.safe_inverse
+        inv = (np.float32(1) / np.where(np.abs(d) < 1e-20, np.copysign(
+            np.float32(1e-20), np.where(d < 0, -1.0, 1.0)), d)).astype(np.float32)
+    tmax = rng.choice([np.float32(1e6), np.float32(2.0)], n).astype(np.float32)
+    rows = _node_rows(lo, hi)
+    args = [wp.array(rows, dtype=wp.vec4f, device=device),
+            wp.array(node.astype(np.int32), dtype=int, device=device),
+            wp.array(o, dtype=wp.vec3f, device=device), wp.array(inv, dtype=wp.vec3f,
+                                                                   device=device),
+            wp.array(tmax, dtype=wp.float32, device=device)]
+    lanes = wp.zeros(n, dtype=wp.vec4f, device=device)
+    one = wp.zeros(n, dtype=wp.vec4f, device=device)
+    wp.launch(probe_node_entry, dim=n, inputs=args + [lanes, one], device=device)
+    lanes, one = lanes.numpy(), one.numpy()
+
+    # the test written out, in float32
+    r = rows.reshape(nodes, 6, 4)[node]                  # (n, 6 rows, 4 children)
+    flip = (inv < 0).astype(int)
+    ax = np.arange(n)
+    near = np.stack([r[ax, 2 * a + flip[:, a]] for a in range(3)], 1)
+    far = np.stack([r[ax, 2 * a + 1 - flip[:, a]] for a in range(3)], 1)
+    with np.errstate(invalid="ignore"):
+        tn_a = (near - o[:, :, None]) * inv[:, :, None]
+        tf_a = (far - o[:, :, None]) * inv[:, :, None]
+    tn = np.maximum(np.maximum(tn_a[:, 0], tn_a[:, 1]), np.maximum(tn_a[:, 2], np.float32(0)))
+    tf = np.minimum(np.minimum(tf_a[:, 0], tf_a[:, 1]),
+                    np.minimum(tf_a[:, 2], tmax[:, None])) * np.float32(1.0000004)
+    want = np.where(tn <= tf, tn, np.float32(3.4e38)).astype(np.float32)
+    assert np.array_equal(lanes.view(np.uint32), want.view(np.uint32))
+    assert np.array_equal(one.view(np.uint32), want.view(np.uint32))
+    assert (lanes[:, 3] == np.float32(3.4e38)).all()     # the empty slot is never entered
+
+    # geometry, in float64: the entry point lies in the box (to float32 rounding) ...
+    entered = lanes < 1e38
+    assert entered.mean() > 0.05
+    k, j = np.nonzero(entered)
+    p = o[k].astype(float) + lanes[k, j, None].astype(float) * d[k].astype(float)
+    tol = 1e-4 * (1 + np.abs(p))
+    box_lo, box_hi = lo[node[k], j], hi[node[k], j]
+    assert ((p >= box_lo - tol) & (p <= box_hi + tol)).all()
+    # ... and a box the segment passes through well inside is entered
+    ts = np.linspace(0.0, 1.0, 257)[None, :, None] * np.minimum(tmax, 12.0)[:, None, None]
+    pts = o[:, None, :].astype(float) + ts * d[:, None, :].astype(float)     # (n, 257, 3)
+    for j in range(3):
+        b_lo, b_hi = lo[node, j][:, None], hi[node, j][:, None]
+        inside = ((pts > b_lo + 1e-3) & (pts < b_hi - 1e-3)).all(-1).any(-1)
+        assert entered[inside, j].all()
