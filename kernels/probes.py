@@ -12,7 +12,8 @@ from kernels.ray_query import intersect_scene
 from kernels.shading import reflection_model
 from kernels.spectra import make_wavelengths, sample_visible
 from kernels.structs import MaterialK, SceneK
-from kernels.wide_bvh import WideBVHK, node_entry, slab_snippet, wide_any, wide_closest
+from kernels.bvh_lanes import leaf_hits, leaf_snippet, mat34f, node_entry, slab_snippet
+from kernels.wide_bvh import WideBVHK, wide_any, wide_closest
 
 
 @wp.kernel
@@ -217,3 +218,28 @@ def probe_node_entry(boxes: wp.array(dtype=wp.vec4f), node: wp.array(dtype=int),
     fz = int(v[2] < z)
     lanes[i] = node_entry(boxes, node[i], o[i], v, fx, fy, fz, tmax[i])
     one_lane[i] = node_entry_one_lane(boxes, node[i], o[i], v, fx, fy, fz, tmax[i])
+
+
+@wp.func_native(leaf_snippet(lanes=False))
+def leaf_hits_one_lane(tris: wp.array(dtype=wp.vec4f), block: int, kx: int, ky: int, kz: int,
+                       ox: wp.float32, oy: wp.float32, oz: wp.float32, sx: wp.float32,
+                       sy: wp.float32, sz: wp.float32) -> mat34f:
+    """:func:`kernels.wide_bvh.leaf_hits`' one-lane-at-a-time code, on any device."""
+    ...
+
+
+@wp.kernel
+def probe_leaf_hits(tris: wp.array(dtype=wp.vec4f), block: wp.array(dtype=int),
+                    k: wp.array(dtype=wp.vec3i), o: wp.array(dtype=wp.vec3f),
+                    s: wp.array(dtype=wp.vec3f), lanes: wp.array(dtype=mat34f),
+                    one_lane: wp.array(dtype=mat34f)):
+    """A leaf block's four triangles against each sheared ray (its permuted axes k, origin
+    components o and shear s), by the device's own code of leaf_hits and by the one-lane
+    code."""
+    i = wp.tid()
+    a = k[i]
+    p = o[i]
+    q = s[i]
+    lanes[i] = leaf_hits(tris, block[i], a[0], a[1], a[2], p[0], p[1], p[2], q[0], q[1], q[2])
+    one_lane[i] = leaf_hits_one_lane(tris, block[i], a[0], a[1], a[2], p[0], p[1], p[2], q[0],
+                                     q[1], q[2])

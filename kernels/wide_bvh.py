@@ -3,7 +3,8 @@
 A node stores its four children's boxes per axis in ``vec4`` rows, so the slab test of one
 ray against four boxes is a few vector operations (the near and far planes are picked per
 axis by the sign of the direction, which also rejects the empty slots: lo = +inf, hi = −inf);
-on an x86 CPU they are written in SSE lanes (:func:`node_entry`), elsewhere one lane at a time.
+on an x86 CPU they are written in SSE lanes (:mod:`kernels.bvh_lanes`), elsewhere one lane at
+a time.
 The nearest entered child is visited next, without a trip through the stack; the others
 are pushed without branches (a random ray's outcomes are unpredictable), each with its entry
 distance, and a popped node farther than the closest hit so far is skipped. On the CPU the
@@ -16,11 +17,11 @@ triangles tested together, in vector lanes, by the watertight test of Woop, Bent
 
 import warp as wp
 
+from kernels.bvh_lanes import BLOCK_ROWS, NODE_ROWS, leaf_hits, node_entry
+
 STACK = 64  # entries; a tree of depth d needs 3·d + 4 (MAX_DEPTH, the builder's bound)
 MAX_DEPTH = (STACK - 4) // 3
 
-NODE_ROWS = 6   # vec4f rows per node of WideBVHK.boxes (16 bytes each)
-BLOCK_ROWS = 9  # and per leaf block of WideBVHK.tris
 stack_i = wp.types.vector(length=STACK, dtype=wp.int32)
 stack_f = wp.types.vector(length=STACK, dtype=wp.float32)
 
@@ -78,77 +79,6 @@ def safe_inverse(x: wp.float32) -> wp.float32:
     return wp.float32(1.0) / x
 
 
-# The slab test of one ray against a node's four boxes. For the same vec4 arithmetic Warp's
-# CPU code takes NaN-aware min and max (compare, ordered compare and blend: three
-# instructions each) and builds the masked result lane by lane; in clang's vector extensions
-# each step is one SSE instruction, and a whole closest-hit query runs 1.2-1.3x as fast. No
-# operand is NaN (|inv| <= 1e20, boxes finite or, in empty slots, lo = +inf and hi = -inf), so
-# SSE's min and max give the bits Warp's would. CUDA and other CPUs take the same test one
-# lane at a time through Warp's own min and max.
-_SLAB_SCALAR = """
-const float* b = (const float*)boxes.data + NODE_FLOATS * (long long)node;
-wp::vec_t<4, float> out;
-for (int k = 0; k < 4; ++k) {
-    float nx = (b[4 * flip_x + k] - o[0]) * inv[0];
-    float fx = (b[4 * (1 - flip_x) + k] - o[0]) * inv[0];
-    float ny = (b[8 + 4 * flip_y + k] - o[1]) * inv[1];
-    float fy = (b[8 + 4 * (1 - flip_y) + k] - o[1]) * inv[1];
-    float nz = (b[16 + 4 * flip_z + k] - o[2]) * inv[2];
-    float fz = (b[16 + 4 * (1 - flip_z) + k] - o[2]) * inv[2];
-    float tn = wp::max(wp::max(nx, ny), wp::max(nz, 0.0f));
-    float tf = wp::min(wp::min(fx, fy), wp::min(fz, tmax)) * 1.0000004f;
-    out[k] = tn <= tf ? tn : 3.4e38f;
-}
-return out;
-"""
-_SLAB_LANES = """
-typedef float f4 __attribute__((vector_size(16)));
-typedef int i4 __attribute__((vector_size(16)));
-const float* b = (const float*)boxes.data + NODE_FLOATS * (long long)node;
-f4 nx, fx, ny, fy, nz, fz;
-__builtin_memcpy(&nx, b + 4 * flip_x, 16);
-__builtin_memcpy(&fx, b + 4 * (1 - flip_x), 16);
-__builtin_memcpy(&ny, b + 8 + 4 * flip_y, 16);
-__builtin_memcpy(&fy, b + 8 + 4 * (1 - flip_y), 16);
-__builtin_memcpy(&nz, b + 16 + 4 * flip_z, 16);
-__builtin_memcpy(&fz, b + 16 + 4 * (1 - flip_z), 16);
-const f4 ox = {o[0], o[0], o[0], o[0]}, oy = {o[1], o[1], o[1], o[1]};
-const f4 oz = {o[2], o[2], o[2], o[2]};
-const f4 ix = {inv[0], inv[0], inv[0], inv[0]}, iy = {inv[1], inv[1], inv[1], inv[1]};
-const f4 iz = {inv[2], inv[2], inv[2], inv[2]};
-const f4 zero = {0.0f, 0.0f, 0.0f, 0.0f}, t_max = {tmax, tmax, tmax, tmax};
-const f4 widen = {1.0000004f, 1.0000004f, 1.0000004f, 1.0000004f};
-const f4 inf = {3.4e38f, 3.4e38f, 3.4e38f, 3.4e38f};
-f4 tn = __builtin_ia32_maxps(__builtin_ia32_maxps((nx - ox) * ix, (ny - oy) * iy),
-                             __builtin_ia32_maxps((nz - oz) * iz, zero));
-f4 tf = __builtin_ia32_minps(__builtin_ia32_minps((fx - ox) * ix, (fy - oy) * iy),
-                             __builtin_ia32_minps((fz - oz) * iz, t_max)) * widen;
-i4 in = tn <= tf;
-f4 r = (f4)(((i4)tn & in) | ((i4)inf & ~in));
-return wp::vec_t<4, float>(r[0], r[1], r[2], r[3]);
-"""
-
-
-def slab_snippet(lanes: bool = True) -> str:
-    """The native code of :func:`node_entry`: SSE lanes on an x86 CPU, one lane at a time on
-    CUDA and other CPUs (and everywhere with ``lanes=False``, which the tests compare)."""
-    scalar = _SLAB_SCALAR.replace("NODE_FLOATS", str(4 * NODE_ROWS))
-    if not lanes:
-        return scalar
-    lanes_code = _SLAB_LANES.replace("NODE_FLOATS", str(4 * NODE_ROWS))
-    return f"#if !defined(__CUDA_ARCH__) && defined(__SSE__)\n{lanes_code}\n#else\n{scalar}\n#endif\n"
-
-
-@wp.func_native(slab_snippet())
-def node_entry(boxes: wp.array(dtype=wp.vec4f), node: int, o: wp.vec3f, inv: wp.vec3f,
-               flip_x: int, flip_y: int, flip_z: int, tmax: wp.float32) -> wp.vec4f:
-    """The entry distance of each of node's four children along o + t·d, inv = 1/d (+inf
-    where the ray misses it or enters past tmax): the near planes picked by the signs of
-    the direction (``flip_*``), entry max(near, 0), exit min(far, tmax) widened by 2γ3
-    (pbrt-v4's conservative slab test)."""
-    ...
-
-
 @wp.func
 def enter_children(bvh: WideBVHK, node: int, o: wp.vec3f, inv: wp.vec3f, tmax: wp.float32):
     """The entry distance of each of the node's four children (+inf where it is missed)."""
@@ -204,40 +134,10 @@ def leaf_t(bvh: WideBVHK, block: int, r: WoopRay):
     triangles at once. Per lane: the distance t (+inf on a miss, or at t ≤ 0) and the
     barycentric weights of vertices 0 and 1. A shared edge's function is computed from the
     same two sheared vertices in both triangles (exactly negated), so no ray slips between
-    them."""
-    row = BLOCK_ROWS * block
-    ax = bvh.tris[row + r.kx] - wp.vec4f(r.ox)
-    ay = bvh.tris[row + r.ky] - wp.vec4f(r.oy)
-    az = bvh.tris[row + r.kz] - wp.vec4f(r.oz)
-    bx = bvh.tris[row + 3 + r.kx] - wp.vec4f(r.ox)
-    by = bvh.tris[row + 3 + r.ky] - wp.vec4f(r.oy)
-    bz = bvh.tris[row + 3 + r.kz] - wp.vec4f(r.oz)
-    cx = bvh.tris[row + 6 + r.kx] - wp.vec4f(r.ox)
-    cy = bvh.tris[row + 6 + r.ky] - wp.vec4f(r.oy)
-    cz = bvh.tris[row + 6 + r.kz] - wp.vec4f(r.oz)
-    ax = ax - r.sx * az
-    ay = ay - r.sy * az
-    bx = bx - r.sx * bz
-    by = by - r.sy * bz
-    cx = cx - r.sx * cz
-    cy = cy - r.sy * cz
-    u = wp.cw_mul(cx, by) - wp.cw_mul(cy, bx)
-    v = wp.cw_mul(ax, cy) - wp.cw_mul(ay, cx)
-    w = wp.cw_mul(bx, ay) - wp.cw_mul(by, ax)
-    det = u + v + w
-    tt = wp.cw_mul(u, r.sz * az) + wp.cw_mul(v, r.sz * bz) + wp.cw_mul(w, r.sz * cz)
-    # inside: U, V, W of one sign (zeros allowed); det = 0 (edge-on, empty lanes) gives
-    # inf or NaN, and NaN, t ≤ 0 and the outside all become +inf, so a lane counts where
-    # t < t_max alone
-    lo = wp.min(wp.min(u, v), w)
-    hi = wp.max(wp.max(u, v), w)
-    inv = wp.cw_div(wp.vec4f(wp.float32(1.0)), det)
-    t = wp.cw_mul(tt, inv)
-    inf = wp.float32(3.4e38)
-    zero = wp.float32(0.0)
-    for k in range(4):
-        t[k] = wp.where(lo[k] < zero and hi[k] > zero, inf, wp.where(t[k] > zero, t[k], inf))
-    return t, wp.cw_mul(u, inv), wp.cw_mul(v, inv)
+    them; det = 0 (edge-on, empty lanes) gives inf or NaN, which become +inf, so a lane
+    counts where t < t_max alone."""
+    m = leaf_hits(bvh.tris, block, r.kx, r.ky, r.kz, r.ox, r.oy, r.oz, r.sx, r.sy, r.sz)
+    return m[0], m[1], m[2]
 
 
 @wp.func

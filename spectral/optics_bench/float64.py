@@ -30,8 +30,8 @@ from pathlib import Path
 from spectral.render.output import write_text
 
 PACKAGE = "_spectral_f64"
-KERNEL_MODULES = ("codes", "wide_bvh", "structs", "mesh_query", "rng", "spectra", "optics",
-                  "geometry", "sampling",
+KERNEL_MODULES = ("codes", "bvh_lanes", "wide_bvh", "structs", "mesh_query", "rng", "spectra",
+                  "optics", "geometry", "sampling",
                   "ray_query", "scene_query", "interface", "polarisation", "polarised",
                   "single_ray")
 HOST_MODULES = {"spectral.device.tables": "tables", "spectral.device.meshes": "meshes",

@@ -6,7 +6,8 @@ import pytest
 import trimesh
 import warp as wp
 
-from kernels.probes import probe_mesh_query, probe_node_entry, probe_wide_rays
+from kernels.probes import probe_leaf_hits, probe_mesh_query, probe_node_entry, probe_wide_rays
+from kernels.bvh_lanes import mat34f
 from spectral.device.meshes import wide_bvh_struct
 
 
@@ -197,8 +198,9 @@ def test_node_entry_is_the_slab_test_in_both_codes(device):
     tf = np.minimum(np.minimum(tf_a[:, 0], tf_a[:, 1]),
                     np.minimum(tf_a[:, 2], tmax[:, None])) * np.float32(1.0000004)
     want = np.where(tn <= tf, tn, np.float32(3.4e38)).astype(np.float32)
-    assert np.array_equal(lanes.view(np.uint32), want.view(np.uint32))
-    assert np.array_equal(one.view(np.uint32), want.view(np.uint32))
+    # equal values (SSE's min and max may give +0 where Warp's give −0: entry distances are
+    # only compared, never used, so the traversal is the same)
+    assert np.array_equal(lanes, want) and np.array_equal(one, want)
     assert (lanes[:, 3] == np.float32(3.4e38)).all()     # the empty slot is never entered
 
     # geometry, in float64: the entry point lies in the box (to float32 rounding) ...
@@ -216,3 +218,78 @@ def test_node_entry_is_the_slab_test_in_both_codes(device):
         b_lo, b_hi = lo[node, j][:, None], hi[node, j][:, None]
         inside = ((pts > b_lo + 1e-3) & (pts < b_hi - 1e-3)).all(-1).any(-1)
         assert entered[inside, j].all()
+
+
+def _woop(o, d):
+    """The sheared ray of kernels.wide_bvh.woop_ray in float32: axes (kx, ky, kz), the
+    origin's permuted components and the shear (sx, sy, sz)."""
+    a = np.abs(d)
+    kz = np.where(a[:, 1] > a[:, 0], 1, 0)
+    kz = np.where(a[:, 2] > a[np.arange(len(d)), kz], 2, kz)
+    kx, ky = (kz + 1) % 3, (kz + 2) % 3
+    neg = d[np.arange(len(d)), kz] < 0
+    kx, ky = np.where(neg, ky, kx), np.where(neg, kx, ky)
+    k = np.stack([kx, ky, kz], 1)
+    pick = lambda v: np.take_along_axis(v, k, 1)
+    dk = pick(d)
+    s = np.stack([dk[:, 0] / dk[:, 2], dk[:, 1] / dk[:, 2], np.float32(1) / dk[:, 2]], 1)
+    return k, pick(o), s.astype(np.float32)
+
+
+def test_leaf_hits_is_woops_test_in_both_codes(device):
+    """The watertight test of a ray against a leaf block's four triangles: the SSE lanes of
+    an x86 CPU and the one-lane code of CUDA and other CPUs give the bits of the test written
+    out in float32 numpy (t, and the barycentric weights of the lanes hit), empty lanes are
+    never hit, and a hit's barycentric point is the ray's point at t."""
+    rng = np.random.default_rng(11)
+    blocks, n = 48, 3000
+    tri = rng.uniform(-1, 1, (blocks, 4, 3, 3)).astype(np.float32)   # block, lane, vertex, xyz
+    tri[::5, 3] = 0.0                                                  # empty lanes
+    tris = tri.transpose(0, 2, 3, 1).reshape(-1, 4)                    # the builder's rows
+    block = rng.integers(0, blocks, n)
+    o = rng.uniform(-2, 2, (n, 3)).astype(np.float32)
+    target = tri[block, rng.integers(0, 4, n)].mean(1) + rng.normal(0, 0.3, (n, 3))
+    d = (target - o) / np.linalg.norm(target - o, axis=1, keepdims=True)
+    d = d.astype(np.float32)
+    k, ok, s = _woop(o, d)
+    args = [wp.array(tris, dtype=wp.vec4f, device=device),
+            wp.array(block.astype(np.int32), dtype=int, device=device),
+            wp.array(k.astype(np.int32), dtype=wp.vec3i, device=device),
+            wp.array(ok, dtype=wp.vec3f, device=device), wp.array(s, dtype=wp.vec3f,
+                                                                   device=device)]
+    lanes = wp.zeros(n, dtype=mat34f, device=device)
+    one = wp.zeros(n, dtype=mat34f, device=device)
+    wp.launch(probe_leaf_hits, dim=n, inputs=args + [lanes, one], device=device)
+    lanes, one = lanes.numpy(), one.numpy()
+
+    # the test written out in float32, one operation at a time as the kernels do it
+    v = tri[block]                                                     # (n, lane, vertex, xyz)
+    pick = lambda axis: np.take_along_axis(v, k[:, None, None, axis:axis + 1], 3)[..., 0]
+    a = [pick(j) - ok[:, None, None, j] for j in range(3)]             # x, y, z: (n, lane, vertex)
+    for j in range(2):
+        a[j] = a[j] - s[:, None, None, j] * a[2]
+    (ax, bx, cx), (ay, by, cy), (az, bz, cz) = (np.moveaxis(x, 2, 0) for x in a)
+    u, vv, w = cx * by - cy * bx, ax * cy - ay * cx, bx * ay - by * ax
+    det = (u + vv) + w
+    sz = s[:, 2:3]
+    tt = (u * (sz * az) + vv * (sz * bz)) + w * (sz * cz)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = np.float32(1) / det
+        t = tt * inv
+    lo, hi = np.minimum(np.minimum(u, vv), w), np.maximum(np.maximum(u, vv), w)
+    with np.errstate(invalid="ignore"):
+        t = np.where((lo < 0) & (hi > 0), np.float32(3.4e38), np.where(t > 0, t, 3.4e38))
+    t = t.astype(np.float32)
+    hit = t < 1e38
+    assert 0.1 < hit.mean() < 0.8 and not hit[block % 5 == 0, 3].any()
+    for got in (lanes, one):
+        assert np.array_equal(got[:, 0].view(np.uint32), t.view(np.uint32))
+        for row, want in ((1, u * inv), (2, vv * inv)):
+            assert np.array_equal(got[:, row][hit].view(np.uint32),
+                                  want.astype(np.float32)[hit].view(np.uint32))
+    # a hit's barycentric point is the ray's point at t (float64, to float32 rounding)
+    w0, w1 = lanes[:, 1].astype(float), lanes[:, 2].astype(float)
+    q = (w0[..., None] * v[:, :, 0] + w1[..., None] * v[:, :, 1]
+         + (1 - w0 - w1)[..., None] * v[:, :, 2])
+    ray = o[:, None].astype(float) + lanes[:, 0, :, None].astype(float) * d[:, None]
+    assert np.abs(q - ray)[hit].max() < 1e-4
