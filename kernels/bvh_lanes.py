@@ -73,7 +73,8 @@ def slab_snippet(lanes: bool = True) -> str:
     if not lanes:
         return scalar
     lanes_code = _SLAB_LANES.replace("NODE_FLOATS", str(4 * NODE_ROWS))
-    return f"#if !defined(__CUDA_ARCH__) && defined(__SSE__)\n{lanes_code}\n#else\n{scalar}\n#endif\n"
+    return (f"#if !defined(__CUDA_ARCH__) && defined(__SSE__)\n{lanes_code}\n#else\n"
+            f"{scalar}\n#endif\n")
 
 
 @wp.func_native(slab_snippet())
@@ -87,8 +88,9 @@ def node_entry(boxes: wp.array(dtype=wp.vec4f), node: int, o: wp.vec3f, inv: wp.
 
 
 # The watertight test of Woop, Benthin and Wald (2013) on a leaf block's four triangles.
-# On an x86 CPU in SSE lanes, like the slab test (1.2x a closest-hit query's speed on random
-# and camera rays): Warp's code for the same math picks the lanes apart for the inside test.
+# On an x86 CPU in SSE lanes, like the slab test (then 1.16-1.19x a closest-hit query's speed
+# on camera rays, 1.0-1.07x on random ones): Warp's code for the same math picks the lanes
+# apart for the inside test.
 # Each product is its own statement and contraction is off, so no multiply-add is fused and
 # the bits are Warp's own (the inside test's min and max see no NaN: vertices are finite).
 # Woop's arithmetic after the loads, the same text for one lane (V = float) and for four

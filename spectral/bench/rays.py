@@ -5,12 +5,12 @@ The raw-casting benchmark of BENCHMARKS.md: the 81,920-triangle icosphere
 a radius-3 sphere, aimed at random points in a radius-1.2 ball (about 84 % hit); and as many
 coherent rays, a pinhole camera's at distance 3 (one ray per pixel of a square image, the
 sphere filling ~60 % of it); and the random rays again, sorted by where they are aimed, so
-that the ratio of the two shows what memory and branch misses cost a random ray. Both mesh structures the tracer has answer them, interleaved
-run by run: the 4-wide BVH (:mod:`kernels.wide_bvh`, the renderer's default) and Warp's
-``wp.mesh_query_ray``, in one launch and in one launch per thread over equal shares of the
-rays. Prints rays per second beside the peers: with ``--peers``, Embree 4 in the same run
-(once before ours and once after) on the same mesh and the same two ray sets, whose hits are
-checked against ours.
+that the ratio of the two shows what memory and branch misses cost a random ray. Both mesh
+structures the tracer has answer them, interleaved run by run: the 4-wide BVH
+(:mod:`kernels.wide_bvh`, the renderer's default) and Warp's ``wp.mesh_query_ray``, in one
+launch and in one launch per thread over equal shares of the rays. Prints rays per second
+beside the peers: with ``--peers``, Embree 4 in the same run (once before ours and once
+after) on the same mesh and the same three ray sets, whose hits are checked against ours.
 """
 
 from __future__ import annotations
