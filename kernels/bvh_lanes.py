@@ -22,18 +22,22 @@ BLOCK_ROWS = 9  # and per leaf block of its tris
 # SSE's min and max give the values Warp's would (a zero's sign aside, and the distances are
 # only compared), and the traversal is the same. CUDA and other CPUs take the same test one
 # lane at a time through Warp's own min and max.
+# The slab arithmetic after the loads, one text for one lane (V = float) and for four (V = f4):
+# nx..fz are the near and far planes, vo*/vi* the origin and 1/d.
+_SLAB = """
+V tn = VMAX(VMAX((nx - vox) * vix, (ny - voy) * viy), VMAX((nz - voz) * viz, zero));
+V tf = VMIN(VMIN((fx - vox) * vix, (fy - voy) * viy), VMIN((fz - voz) * viz, t_max)) * widen;
+"""
 _SLAB_SCALAR = """
 const float* b = (const float*)boxes.data + NODE_FLOATS * (long long)node;
+const float vox = o[0], voy = o[1], voz = o[2], vix = inv[0], viy = inv[1], viz = inv[2];
+const float zero = 0.0f, t_max = tmax, widen = 1.0000004f;
 wp::vec_t<4, float> out;
 for (int k = 0; k < 4; ++k) {
-    float nx = (b[4 * flip_x + k] - o[0]) * inv[0];
-    float fx = (b[4 * (1 - flip_x) + k] - o[0]) * inv[0];
-    float ny = (b[8 + 4 * flip_y + k] - o[1]) * inv[1];
-    float fy = (b[8 + 4 * (1 - flip_y) + k] - o[1]) * inv[1];
-    float nz = (b[16 + 4 * flip_z + k] - o[2]) * inv[2];
-    float fz = (b[16 + 4 * (1 - flip_z) + k] - o[2]) * inv[2];
-    float tn = wp::max(wp::max(nx, ny), wp::max(nz, 0.0f));
-    float tf = wp::min(wp::min(fx, fy), wp::min(fz, tmax)) * 1.0000004f;
+    float nx = b[4 * flip_x + k], fx = b[4 * (1 - flip_x) + k];
+    float ny = b[8 + 4 * flip_y + k], fy = b[8 + 4 * (1 - flip_y) + k];
+    float nz = b[16 + 4 * flip_z + k], fz = b[16 + 4 * (1 - flip_z) + k];
+""" + _SLAB.replace("V ", "float ").replace("VMIN", "wp::min").replace("VMAX", "wp::max") + """
     out[k] = tn <= tf ? tn : 3.4e38f;
 }
 return out;
@@ -49,17 +53,15 @@ __builtin_memcpy(&ny, b + 8 + 4 * flip_y, 16);
 __builtin_memcpy(&fy, b + 8 + 4 * (1 - flip_y), 16);
 __builtin_memcpy(&nz, b + 16 + 4 * flip_z, 16);
 __builtin_memcpy(&fz, b + 16 + 4 * (1 - flip_z), 16);
-const f4 ox = {o[0], o[0], o[0], o[0]}, oy = {o[1], o[1], o[1], o[1]};
-const f4 oz = {o[2], o[2], o[2], o[2]};
-const f4 ix = {inv[0], inv[0], inv[0], inv[0]}, iy = {inv[1], inv[1], inv[1], inv[1]};
-const f4 iz = {inv[2], inv[2], inv[2], inv[2]};
+const f4 vox = {o[0], o[0], o[0], o[0]}, voy = {o[1], o[1], o[1], o[1]};
+const f4 voz = {o[2], o[2], o[2], o[2]};
+const f4 vix = {inv[0], inv[0], inv[0], inv[0]}, viy = {inv[1], inv[1], inv[1], inv[1]};
+const f4 viz = {inv[2], inv[2], inv[2], inv[2]};
 const f4 zero = {0.0f, 0.0f, 0.0f, 0.0f}, t_max = {tmax, tmax, tmax, tmax};
 const f4 widen = {1.0000004f, 1.0000004f, 1.0000004f, 1.0000004f};
 const f4 inf = {3.4e38f, 3.4e38f, 3.4e38f, 3.4e38f};
-f4 tn = __builtin_ia32_maxps(__builtin_ia32_maxps((nx - ox) * ix, (ny - oy) * iy),
-                             __builtin_ia32_maxps((nz - oz) * iz, zero));
-f4 tf = __builtin_ia32_minps(__builtin_ia32_minps((fx - ox) * ix, (fy - oy) * iy),
-                             __builtin_ia32_minps((fz - oz) * iz, t_max)) * widen;
+""" + _SLAB.replace("V ", "f4 ").replace("VMIN", "__builtin_ia32_minps").replace(
+    "VMAX", "__builtin_ia32_maxps") + """
 i4 in = tn <= tf;
 f4 r = (f4)(((i4)tn & in) | ((i4)inf & ~in));
 return wp::vec_t<4, float>(r[0], r[1], r[2], r[3]);

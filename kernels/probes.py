@@ -198,7 +198,7 @@ def probe_find_bin(cdf: wp.array2d(dtype=float), guide: wp.array2d(dtype=wp.int3
 def node_entry_one_lane(boxes: wp.array(dtype=wp.vec4f), node: int, o: wp.vec3f,
                         inv: wp.vec3f, flip_x: int, flip_y: int, flip_z: int,
                         tmax: wp.float32) -> wp.vec4f:
-    """:func:`kernels.wide_bvh.node_entry`'s one-lane-at-a-time code (CUDA's and other
+    """:func:`kernels.bvh_lanes.node_entry`'s one-lane-at-a-time code (CUDA's and other
     CPUs'), on any device, so the two can be compared here."""
     ...
 
@@ -224,7 +224,7 @@ def probe_node_entry(boxes: wp.array(dtype=wp.vec4f), node: wp.array(dtype=int),
 def leaf_hits_one_lane(tris: wp.array(dtype=wp.vec4f), block: int, kx: int, ky: int, kz: int,
                        ox: wp.float32, oy: wp.float32, oz: wp.float32, sx: wp.float32,
                        sy: wp.float32, sz: wp.float32) -> mat34f:
-    """:func:`kernels.wide_bvh.leaf_hits`' one-lane-at-a-time code, on any device."""
+    """:func:`kernels.bvh_lanes.leaf_hits`' one-lane-at-a-time code, on any device."""
     ...
 
 

@@ -27,6 +27,7 @@ import numpy as np
 from spectral.bench import record
 from spectral.bench.peers import not_available, quoted, run_peer_rows
 from spectral.device import default_threads
+from spectral.geometry.morton import morton_order
 
 
 EMBREE_ENV = "~/.venvs/peer-ray"
@@ -55,23 +56,12 @@ def _camera_rays(n: int):
     return o.astype(np.float32), d.astype(np.float32)
 
 
-def _morton3(q: np.ndarray) -> np.ndarray:
-    """Morton keys of integer cells (n, 3) in [0, 1024)."""
-    key = np.zeros(len(q), np.int64)
-    for bit in range(10):
-        for axis in range(3):
-            key |= ((q[:, axis].astype(np.int64) >> bit) & 1) << (3 * bit + axis)
-    return key
-
-
 def _sorted_rays(o: np.ndarray, d: np.ndarray):
     """The same rays in Morton order of where they are aimed (3 units along, at the ball
     they aim into): rays that follow each other cross the same nodes, so the tree is warm in
     cache and the branches repeat. Each ray does the same work as in random order; what the
     order saves is what memory and branch misses cost a random ray."""
-    aim = o + 3.0 * d
-    lo, span = aim.min(0), np.ptp(aim, 0) + 1e-9
-    order = np.argsort(_morton3(np.floor((aim - lo) / span * 1023.0)), kind="stable")
+    order = morton_order(o + 3.0 * d)
     return o[order], d[order]
 
 

@@ -11,29 +11,17 @@ from __future__ import annotations
 import numpy as np
 
 from kernels.codes import ATTENUATIONS, CAMERA_ORTHOGRAPHIC
+from spectral.geometry.morton import morton_order
 from spectral.raster.setup import as_raster_light
 
 VERTEX_STRUCT = ("xy", "z", "inv_w", "i_front", "i_back", "used")    # ScreenVerts' arrays
 VERTEX_MESH = ("pos", "nrm", "col", "mat")                           # MeshArrays' arrays
 
 
-def _spread_bits(x: np.ndarray) -> np.ndarray:
-    """The low 10 bits of x, two zero bits after each: one axis of a 3-D Morton code."""
-    x = x.astype(np.uint64) & np.uint64(0x3FF)
-    for shift, mask in ((16, 0x030000FF), (8, 0x0300F00F), (4, 0x030C30C3), (2, 0x09249249)):
-        x = (x | (x << np.uint64(shift))) & np.uint64(mask)
-    return x
-
-
 def locality_order(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """A face order (Morton code of the centroids, 10 bits an axis) and a vertex order (first
     use by the ordered faces; unused vertices last) that keep neighbours close in memory."""
-    c = vertices[faces].mean(1, dtype=np.float64)
-    lo, hi = c.min(0), c.max(0)
-    q = ((c - lo) / np.maximum(hi - lo, 1e-30) * 1023.0).astype(np.int64)
-    code = _spread_bits(q[:, 0]) | (_spread_bits(q[:, 1]) << np.uint64(1)) | (
-        _spread_bits(q[:, 2]) << np.uint64(2))
-    face_order = np.argsort(code, kind="stable")
+    face_order = morton_order(vertices[faces].mean(1, dtype=np.float64))
     flat = faces[face_order].reshape(-1)
     first = np.full(len(vertices), len(flat), np.int64)
     used, at = np.unique(flat, return_index=True)

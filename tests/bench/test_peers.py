@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from spectral.bench import rays
+from spectral.geometry.morton import morton_codes
 
 HAVE_EMBREE = (Path.home() / ".venvs" / "peer-ray" / "bin" / "python").exists()
 
@@ -51,7 +52,7 @@ def test_the_sorted_rays_are_the_random_rays_in_another_order():
     assert step(s_aim) < 0.2 * step(aim)          # neighbours aim at nearby points
     # Morton keys: interleaved bits, x lowest
     q = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [3, 0, 0], [1023, 1023, 1023]])
-    assert rays._morton3(q).tolist() == [1, 2, 4, 9, (1 << 30) - 1]
+    assert morton_codes(q).tolist() == [1, 2, 4, 9, (1 << 30) - 1]
 
 
 def test_the_embree_script_runs_on_its_own(tmp_path):
