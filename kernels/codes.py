@@ -98,6 +98,8 @@ PHOTONS_DELTA_CAUSTIC = 2  # those, from the delta lights alone ("path+light": t
 N_HERO = 4           # wavelengths per camera sample or photon (Wilkie et al. 2014)
 MAX_MEDIA = 4        # nested media a ray can be inside at once
 GUIDE_CELLS = 512    # equal cells of u in a light's wavelength guide table (SceneK.light_guide)
+WHITTED_STACK = 24   # entries of the Whitted tracer's branch stack (kernels.whitted): a tree of
+                     # b branches an event needs 1 + (b − 1)·max_depth of them
 
 # Rasterizer
 NO_XY = 1 << 30      # screen x (and y) of a vertex the kernels cannot project (behind the near

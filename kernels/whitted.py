@@ -17,7 +17,7 @@ weight multiplied by 4 (pbrt-v4's TerminateSecondary); reflected branches keep a
 import warp as wp
 
 from kernels.camera import camera_sample, pixel_rotations, thread_pixels, tile_pixel
-from kernels.codes import LIGHT_RECT, LIGHT_SPHERE, N_HERO
+from kernels.codes import LIGHT_RECT, LIGHT_SPHERE, N_HERO, WHITTED_STACK
 from kernels.interface import SurfaceEvent, surface_event
 from kernels.polarisation import frame_for
 from kernels.polarised import (BRANCH_TRANS, rows_through, scale_rows, unpolarised_rows,
@@ -35,7 +35,7 @@ from kernels.structs import CameraK, MaterialK, SceneK
 # No gradients are taken of a render: skip the adjoint kernels (shorter compiles).
 wp.set_module_options({"enable_backward": False})
 
-STACK = wp.constant(24)  # depth-first: a dielectric tree needs depth + 1 entries
+STACK = wp.constant(WHITTED_STACK)  # depth-first: see kernels.codes.WHITTED_STACK
 
 
 @wp.func
