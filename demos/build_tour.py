@@ -13,7 +13,7 @@ from pathlib import Path
 
 import nbformat
 
-from spectral.render.output import write_text
+from spectral.output import write_text
 
 NOTEBOOK = Path(__file__).with_name("tour.ipynb")
 

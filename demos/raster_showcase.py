@@ -29,7 +29,7 @@ import numpy as np  # noqa: E402
 from spectral.geometry import meshes  # noqa: E402
 from spectral.raster import (RasterLight, RasterMaterial, geometry_from_meshes,  # noqa: E402
                              raster, to_srgb8)
-from spectral.render.output import atomic_write, write_text  # noqa: E402
+from spectral.output import atomic_write, write_text  # noqa: E402
 from spectral.scene import Camera  # noqa: E402
 
 OUT = Path(__file__).resolve().parent.parent / "results"

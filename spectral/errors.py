@@ -50,7 +50,7 @@ class OutputError(UserError):
     """A destination that could not be written: one line naming it and the reason.
 
     ``exit_status`` is 2 for a path that cannot name a file, 1 for an environment fault
-    (a full disk, a read-only folder: see :mod:`spectral.render.output`).
+    (a full disk, a read-only folder: see :mod:`spectral.output`).
     """
 
     def __init__(self, message: str, exit_status: int = EXIT_ENVIRONMENT):

@@ -4,6 +4,10 @@
 - ``spectral`` imports no code from the ``scenes`` data package;
 - no import cycle inside ``spectral`` or ``kernels``, counting the imports inside functions
   too (a cycle hidden in a function is still a cycle);
+- no two packages of ``spectral`` import each other, module by module or not (``render``
+  importing ``scene`` and any module of ``scene`` importing any of ``render``): the
+  packages are layers, and what two of them share lives below both (``spectral.errors``,
+  ``spectral.limits``, ``spectral.output``, ``spectral.integrators``);
 - modules of at most ~400 lines, functions of at most ~60 lines of code (docstring excluded).
 """
 
@@ -119,6 +123,36 @@ def test_a_cycle_through_a_function_level_import_is_found(tmp_path):
     graph = {"a": _imports(a, "a"), "b": _imports(b, "b")}
     assert find_cycle(graph) == ["a", "b", "a"]
     assert find_cycle({"a": {"b"}, "b": set()}) is None
+
+
+def package_of(module: str) -> str:
+    """``spectral.render.plan`` → ``spectral.render``; a ground-floor module is its own."""
+    return ".".join(module.split(".")[:2])
+
+
+def package_pairs(graph: dict[str, set[str]]) -> list[str]:
+    """Every pair of packages that import each other, each with one import of either way."""
+    edges: dict[tuple[str, str], str] = {}
+    for m, deps in sorted(graph.items()):
+        for d in sorted(deps):
+            a, b = package_of(m), package_of(d)
+            if a != b:
+                edges.setdefault((a, b), f"{m} -> {d}")
+    return [f"{a} <-> {b} ({edges[a, b]}; {edges[b, a]})"
+            for a, b in sorted(edges) if a < b and (b, a) in edges]
+
+
+def test_no_two_packages_import_each_other():
+    pairs = package_pairs({m: d for m, d in GRAPH.items() if m.startswith("spectral.")})
+    assert not pairs, pairs
+
+
+def test_a_package_pair_through_other_modules_is_found():
+    """The check above can fail: no module cycle, yet p imports q and q imports p."""
+    graph = {"s.p.a": {"s.q.b"}, "s.q.c": {"s.p.d"}, "s.p.d": set(), "s.q.b": set()}
+    assert find_cycle(graph) is None
+    assert package_pairs(graph) == ["s.p <-> s.q (s.p.a -> s.q.b; s.q.c -> s.p.d)"]
+    assert package_pairs({"s.p.a": {"s.q.b"}, "s.q.b": {"s.errors"}}) == []
 
 
 def _code_lines(node: ast.AST) -> int:

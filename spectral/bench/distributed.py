@@ -24,9 +24,9 @@ import time
 
 import numpy as np
 
-from spectral.cli.render import parse_size, positive_int
 from spectral.device import default_threads
 from spectral.errors import UserError
+from spectral.limits import parse_size, positive_int
 from spectral.render import render
 from spectral.render.checkpoint import scene_hash
 from spectral.render.executors import (connect, make_job, require_distributed, warm_kernels,

@@ -25,8 +25,8 @@ import numpy as np
 from spectral.bench import record
 from spectral.bench.peers import not_available, run_peer_rows
 from spectral.geometry import meshes as M
+from spectral.output import write_text
 from spectral.raster import Rasterizer, RasterLight, RasterMaterial, geometry_from_meshes, raster
-from spectral.render.output import write_text
 from spectral.scene import Camera
 
 # BENCHMARKS.md, "Raster": moderngl on Mesa llvmpipe (LLVM 15, both cores), fps at 512×512

@@ -23,7 +23,7 @@ from importlib.metadata import PackageNotFoundError, version
 from spectral.cli import bench, export, optics, raster, render, scenes  # noqa: F401  (commands)
 from spectral.cli.registry import COMMANDS, FLAGS, Parser
 from spectral.errors import ParameterError, UserError
-from spectral.render.output import EXIT_BAD_INPUT, EXIT_ENVIRONMENT, PATH_ERRNOS
+from spectral.output import EXIT_BAD_INPUT, EXIT_ENVIRONMENT, PATH_ERRNOS
 
 EXIT_STATUSES = ("exit status: 0 done; 1 the environment failed (a file could not be written "
                  "or read: disk full, read-only or unwritable folder; the message says what "

@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from spectral.cli.registry import command
-from spectral.render.output import write_text
+from spectral.output import write_text
 from spectral.scene import export_toml, load_scene
 
 

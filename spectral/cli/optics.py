@@ -10,14 +10,14 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from spectral import limits
 from spectral.cli.registry import command
 from spectral.errors import UserError
 from spectral.optics_bench.check import FAMILIES
 from spectral.optics_bench.check import main as check_main
 from spectral.optics_bench.diagram import draw_diagram
 from spectral.optics_bench.trace import trace_path
-from spectral.render import limits
-from spectral.render.output import check_destination
+from spectral.output import check_destination
 
 D_LINE_NM = 587.5618
 FLAGS = {"origin": "--origin", "direction": "--direction", "wavelength_nm": "--wavelength",

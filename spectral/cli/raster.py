@@ -12,9 +12,9 @@ import re
 from pathlib import Path
 
 from spectral.cli.registry import command
+from spectral.output import check_destination
 from spectral.raster import raster, save_png
 from spectral.raster.setup import check_threads
-from spectral.render.output import check_destination
 
 
 def _size(text: str) -> tuple[int, int]:

@@ -16,11 +16,12 @@ from pathlib import Path
 
 from spectral.cli.registry import command
 from spectral.errors import UserError
+from spectral.limits import parse_size, positive_int
+from spectral.output import (EXR_CHANNELS, FORMATS, OutputError, check_destination,
+                             check_destinations, output_paths)
 from spectral.render import render
 from spectral.render.animation import render_animation
 from spectral.render.plan import INTEGRATORS
-from spectral.render.output import (EXR_CHANNELS, FORMATS, OutputError, check_destination,
-                                    check_destinations, output_paths)
 from spectral.scene import load_scene
 
 DEFAULT_FOLDER = Path("out")   # not tracked (.gitignore); results/ holds the gallery's images
@@ -38,15 +39,6 @@ exit status:
        samples done so far; a second signal stops waiting for the units running"""
 
 
-def parse_size(text: str) -> tuple[int, int]:
-    """``WxH`` → (W, H); the range is :func:`spectral.render`'s to check."""
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"size must look like 640x480, got {text!r}") from None
-    return w, h
-
-
 def parse_exposure(text: str) -> float | str:
     """A number of stops or ``auto``; finiteness is :func:`spectral.render`'s to check."""
     if text.strip().lower() == "auto":
@@ -56,26 +48,6 @@ def parse_exposure(text: str) -> float | str:
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number of stops or auto, got "
                                          f"{text!r}") from None
-
-
-def _number(cast, ok, wanted: str):
-    """An argparse type: ``cast`` the text, accept it if ``ok``, else say what was wanted."""
-
-    def parse(text: str):
-        try:
-            v = cast(text)
-        except ValueError:
-            v = None
-        if v is None or not ok(v):
-            raise argparse.ArgumentTypeError(f"expected {wanted}, got {text!r}")
-        return v
-
-    return parse
-
-
-positive_int = _number(int, lambda v: v > 0, "a positive integer")
-nonneg_int = _number(int, lambda v: v >= 0, "an integer >= 0")
-positive_float = _number(float, lambda v: v > 0, "a number > 0")
 
 
 def _add(p: argparse.ArgumentParser) -> None:

@@ -46,7 +46,7 @@ from spectral.optics_bench.cases import (TOLERANCES, CheckResult, check_lens, ch
                                          check_rainbow, check_reverse, check_slab, check_snell)
 from spectral.optics_bench.polar_cases import check_polarisation
 from spectral.optics_bench.scale_cases import check_scale
-from spectral.render.output import write_text
+from spectral.output import write_text
 
 __all__ = ["FAMILIES", "run_checks", "format_table", "markdown_report", "main"]
 

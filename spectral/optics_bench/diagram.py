@@ -8,7 +8,7 @@ The rays are :func:`spectral.optics_bench.trace.trace_paths`: the renderer's own
 Each wavelength is drawn in the colour of monochromatic light of that wavelength: its CIE
 1931 XYZ, linear sRGB, desaturated into the gamut at constant luminance (the project's gamut
 policy, :func:`spectral.physics.display.gamut_map`), scaled to a maximum channel of 1 and
-sRGB-encoded. The PNG is written through :func:`spectral.render.output.atomic_write`.
+sRGB-encoded. The PNG is written through :func:`spectral.output.atomic_write`.
 
 Public objects
 --------------
@@ -29,7 +29,7 @@ from kernels.codes import SHAPE_HALFSPACE, SHAPE_PLANE
 from spectral.errors import UserError
 from spectral.optics_bench.sections import bound_radius, level, packed_shapes
 from spectral.optics_bench.trace import PathTracer, _as_scene
-from spectral.render.output import atomic_write
+from spectral.output import atomic_write
 from spectral.scene import BeamLight
 
 __all__ = ["wavelength_rgb", "ray_bundle", "default_bundle", "draw_diagram", "PLANES", "Fan"]

@@ -27,7 +27,7 @@ import sys
 import threading
 from pathlib import Path
 
-from spectral.render.output import write_text
+from spectral.output import write_text
 
 PACKAGE = "_spectral_f64"
 KERNEL_MODULES = ("codes", "bvh_lanes", "wide_bvh", "structs", "mesh_query", "rng", "spectra",

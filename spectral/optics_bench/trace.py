@@ -28,10 +28,10 @@ from __future__ import annotations
 import numpy as np
 
 from kernels.codes import EVENT_NAMES as EVENT_KINDS
+from spectral import limits
 from spectral.errors import ParameterError, UserError
 from spectral.optics_bench import float64
 from spectral.optics_bench.paths import PathEvent, RayPath
-from spectral.render import limits
 from spectral.scene import LoadedScene, MeshObject, load_scene
 
 __all__ = ["trace_path", "trace_paths", "PathTracer", "RayPath", "PathEvent", "EVENT_KINDS",

@@ -2,7 +2,7 @@
 
 Images are linear RGB floats; :func:`to_srgb8` clamps to [0, 1] and sRGB-encodes for display,
 and :func:`save_png` writes through the project's one atomic writer
-(:func:`spectral.render.output.atomic_write`), so no half-written PNG is ever left behind.
+(:func:`spectral.output.atomic_write`), so no half-written PNG is ever left behind.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from pathlib import Path
 import imageio.v3 as iio
 import numpy as np
 
-from spectral.render.output import write_bytes
+from spectral.output import write_bytes
 
 
 @dataclass
@@ -74,7 +74,7 @@ def save_png(image: np.ndarray, path) -> Path:
     """Write a linear RGB image as an sRGB PNG, atomically (temp file beside it, then rename).
 
     The PNG is encoded in memory and written with ordinary writes, so a full disk is one
-    :class:`~spectral.render.output.OutputError` (imageio writing to a file itself reports
+    :class:`~spectral.output.OutputError` (imageio writing to a file itself reports
     the failure again, with a traceback, when it is collected)."""
     data = iio.imwrite("<bytes>", to_srgb8(image), extension=".png")
     return write_bytes(path, data)

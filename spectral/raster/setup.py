@@ -30,9 +30,9 @@ from pathlib import Path
 import numpy as np
 
 from kernels.codes import ATTENUATIONS, CAMERA_ORTHOGRAPHIC, SHADINGS
+from spectral import limits
 from spectral.errors import ParameterError, UserError
 from spectral.geometry import meshes as M
-from spectral.render import limits
 from spectral.geometry.tessellate import tessellate
 from spectral.scene import Camera, LoadedScene, MeshObject, PointLight, Sphere, load_scene
 

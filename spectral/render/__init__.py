@@ -1,6 +1,6 @@
 """Rendering: a plan of units (:mod:`.plan`), the film they merge into (:mod:`.film`), where
-they run (:mod:`.executors`), THE loop that runs them (:mod:`.driver`), checkpoints, results,
-animations and atomic output.
+they run (:mod:`.executors`), THE loop that runs them (:mod:`.driver`), checkpoints, results
+and animations (files are written by :mod:`spectral.output`).
 
 ``spectral.render(scene, ...)`` is :func:`spectral.render.api.render`: this package is
 callable, so the top-level function and the subpackage share the name.

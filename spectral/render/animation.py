@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 
 from spectral.errors import UserError
+from spectral.output import OutputError, check_destinations, write_bytes, write_text
 from spectral.render.api import render
 from spectral.render.driver import StopSignal
 from spectral.render.executors import connect, require_distributed
-from spectral.render.output import OutputError, check_destinations, write_bytes, write_text
 from spectral.render.sweep import Sweep, parse_sweep
 from spectral.scene import LoadedScene, load_scene
 
@@ -111,7 +111,7 @@ def render_animation(scene: LoadedScene | str | dict, frames: int, sweep: Sweep 
     the animation after the frame in progress, which keeps its samples; the GIF then holds
     the frames done. ``exposure`` (stops or ``"auto"``, per frame) is as in
     :func:`~spectral.render.render`. The destinations are checked before any frame is
-    rendered (:func:`~spectral.render.output.check_destinations`).
+    rendered (:func:`~spectral.output.check_destinations`).
     """
     sw = parse_sweep(sweep) if isinstance(sweep, str) else sweep
     loaded = scene if isinstance(scene, LoadedScene) else load_scene(scene, overrides)

@@ -11,8 +11,8 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from spectral import limits
 from spectral.errors import CheckpointError, ParameterError, UserError
-from spectral.render import limits
 from spectral.render.checkpoint import Checkpointer, read_checkpoint, scene_hash
 from spectral.render.driver import Bars, Budget, StopSignal, drive
 from spectral.render.executors import DaskExecutor, ThreadExecutor, make_job

@@ -15,7 +15,7 @@ File layout (format version 2, integers little-endian)::
                          T.sums <f8 (h, w, 3), T.count <i8 (h, w), T.steps <i8 (slots,)
     end - 32  32 bytes   SHA-256 of every byte before it
 
-It is written through :func:`spectral.render.output.atomic_write` (flushed to disk, then
+It is written through :func:`spectral.output.atomic_write` (flushed to disk, then
 renamed), so a render killed mid-write leaves the previous checkpoint intact. On reading, the
 length, the checksum, then the header and the arrays' consistency are verified before
 anything is used; a file cut short or corrupted raises :class:`CheckpointError` with one line.
@@ -34,8 +34,8 @@ from pathlib import Path
 import numpy as np
 
 from spectral.errors import CheckpointError
+from spectral.output import OutputError, atomic_write
 from spectral.render.film import Progress, TrackFilm
-from spectral.render.output import OutputError, atomic_write
 from spectral.render.plan import RenderPlan, track_regions
 from spectral.scene import LoadedScene
 from spectral.scene.materials import ImageTexture

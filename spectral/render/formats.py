@@ -15,7 +15,7 @@ project's D65 white in ``chromaticities``; negative values kept) or CIE XYZ, sto
 OpenEXR says XYZ is stored: X, Y, Z in channels R, G, B with the ``chromaticities`` of the
 XYZ primaries (1, 0), (0, 1), (0, 0) and white (1/3, 1/3).
 
-Every file is encoded here to bytes and written by :mod:`spectral.render.output` with
+Every file is encoded here to bytes and written by :mod:`spectral.output` with
 ordinary writes, so a full disk is an error with its errno, never a half-written file (the
 OpenEXR library does not report a failed write of its own).
 """
@@ -29,7 +29,7 @@ import numpy as np
 
 from spectral.errors import UserError
 from spectral.physics.colour import srgb_chromaticities, xyz_to_linear_srgb
-from spectral.render.output import EXR_CHANNELS, FORMATS, output_paths  # noqa: F401
+from spectral.output import EXR_CHANNELS, FORMATS, output_paths  # noqa: F401
 
 XYZ_CHROMATICITIES = (1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0 / 3.0, 1.0 / 3.0)
 

@@ -2,7 +2,7 @@
 
 :meth:`RenderResult.save` picks the format by the suffix (:mod:`spectral.render.formats`:
 ``.png``, ``.exr``, ``.npy``) and writes the files of that format all together or not at all
-(:func:`spectral.render.output.atomic_group`). In a notebook a result shows as its image
+(:func:`spectral.output.atomic_group`). In a notebook a result shows as its image
 (``_repr_png_``) and prints as one line.
 """
 
@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from spectral.render.output import (ROW_BAND, OutputError, atomic_group, keep_array,
-                                    npy_chunks, write_chunks)
+from spectral.output import (ROW_BAND, OutputError, atomic_group, keep_array, npy_chunks,
+                             write_chunks)
 
 CLIP_WARNING = 0.01   # warn when more than this fraction of pixels clips to white
 GAMUT = "oklch"       # spectral.physics.display.GAMUT_DEFAULT (colour-science loads lazily)
@@ -148,8 +148,8 @@ class RenderResult:
         ``X.png`` writes ``X.png`` (display sRGB), ``X.npy`` (linear XYZ, float32) and
         ``X.json``; ``X.exr`` writes an OpenEXR of the linear film (``exr_channels``:
         ``"srgb"`` or ``"xyz"``) and ``X.json``; ``X.npy`` the array and ``X.json``. All the
-        files or none (see :func:`spectral.render.output.atomic_group`); a write that fails
-        raises :class:`~spectral.render.output.OutputError`. Warns
+        files or none (see :func:`spectral.output.atomic_group`); a write that fails
+        raises :class:`~spectral.output.OutputError`. Warns
         (:class:`ClippingWarning`) when more than 1 % of the pixels clip to white.
         """
         outs = _formats().output_paths(path)

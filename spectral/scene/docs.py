@@ -11,7 +11,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from spectral.render.output import write_text
+from spectral.output import write_text
 from spectral.scene.schema import bounds_text, raw_schema
 from spectral.scene.toml_writer import value
 

@@ -115,7 +115,7 @@ def test_bad_input_is_one_line_exit_2_and_writes_nothing(workdir, args, culprit)
 
 
 def test_a_render_larger_than_memory_is_refused_up_front(workdir):
-    from spectral.render.limits import machine_memory
+    from spectral.limits import machine_memory
 
     pixels = 16384 * 16384
     if (machine_memory() or 0) > 3 * 32 * pixels:   # films of two tracks + the result

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 import spectral
+from spectral import limits
 from spectral.errors import ParameterError, UserError
 from spectral.geometry.meshes import icosphere
-from spectral.render import limits
 
 ROOT = Path(__file__).resolve().parents[2]
 

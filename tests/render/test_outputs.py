@@ -16,9 +16,9 @@ import numpy as np
 import OpenEXR
 import pytest
 
+from spectral.output import OutputError, keep_array
 from spectral.render import RenderResult, render
 from spectral.render.checkpoint import CheckpointWarning
-from spectral.render.output import OutputError, keep_array
 from spectral.render.result import ClippingWarning
 
 ROOT = Path(__file__).resolve().parents[2]

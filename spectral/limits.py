@@ -2,11 +2,13 @@
 ``trace_path``): one rule and one message per kind of value, raised as
 :class:`~spectral.errors.ParameterError` naming the parameter, which the command line shows
 under its flag. Sizes are also checked against what the machine can hold, before anything
-is allocated.
+is allocated. The argparse types of the flags that the command line and the benchmarks
+share (:func:`parse_size`, :func:`positive_int`) are here too, below both.
 """
 
 from __future__ import annotations
 
+import argparse
 import math
 import os
 from numbers import Integral, Real
@@ -104,3 +106,23 @@ def check_memory(need: int, parameter: str, value, what: str) -> None:
     have = machine_memory()
     if have is not None and need > have:
         raise MemoryLimitError(parameter, value, int(need), have, what)
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """An argparse type: ``WxH`` → (W, H); the range is :func:`spectral.render`'s to check."""
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"size must look like 640x480, got {text!r}") from None
+    return w, h
+
+
+def positive_int(text: str) -> int:
+    """An argparse type: a positive integer, else what was wanted."""
+    try:
+        v = int(text)
+    except ValueError:
+        v = 0
+    if v <= 0:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return v
