@@ -14,6 +14,7 @@ import signal
 import sys
 from pathlib import Path
 
+from spectral import integrators
 from spectral.cli.registry import command
 from spectral.errors import UserError
 from spectral.limits import parse_size, positive_int
@@ -21,7 +22,6 @@ from spectral.output import (EXR_CHANNELS, FORMATS, OutputError, check_destinati
                              check_destinations, output_paths)
 from spectral.render import render
 from spectral.render.animation import render_animation
-from spectral.render.plan import INTEGRATORS
 from spectral.scene import load_scene
 
 DEFAULT_FOLDER = Path("out")   # not tracked (.gitignore); results/ holds the gallery's images
@@ -72,13 +72,12 @@ def _add(p: argparse.ArgumentParser) -> None:
                    help="exposure of the PNG in stops, or auto (the 99th percentile of the "
                         "lit pixels' brightest sRGB channel just below white); default the "
                         "scene's")
-    p.add_argument("--integrator", choices=INTEGRATORS, default=None,
-                   help="backward (whitted), forward (light), both, path tracing (path), or "
-                        "path tracing with the light tracer's caustics (path+light); default "
-                        "from the scene")
+    p.add_argument("--integrator", choices=integrators.NAMES, default=None,
+                   help=f"{integrators.described()}; default from the scene")
     p.add_argument("--photons", type=int,
-                   help="photons for light tracing (integrator light, both or path+light), "
-                        "< 2^31")
+                   help="photons for light tracing (integrator "
+                        f"{integrators.either(integrators.having(integrators.PHOTON))}), or "
+                        "per pass of photon mapping, < 2^31")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     g = p.add_argument_group("distributed renders, animations and checkpoints")
     g.add_argument("--distributed", action="store_true",
@@ -123,9 +122,8 @@ def _outputs(args, scene) -> tuple[Path, Path | None]:
     return out, ckpt
 
 
-@command("render", "render a scene with its integrator (Whitted, light tracing, both, path "
-         "tracing, path+light or photon mapping) or the one --integrator names", _add,
-         flags=FLAGS)
+@command("render", "render a scene with its integrator or the one --integrator names ("
+         f"{', '.join(integrators.NAMES)})", _add, flags=FLAGS)
 def _run(args) -> int:
     scene = load_scene(args.scene)
     if args.workers and not (args.distributed or args.scheduler):

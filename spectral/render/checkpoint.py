@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from spectral.errors import CheckpointError
+from spectral.errors import CheckpointError, ParameterError
 from spectral.output import OutputError, atomic_write
 from spectral.render.film import Progress, TrackFilm
 from spectral.render.plan import RenderPlan, track_regions
@@ -220,7 +220,7 @@ def read_checkpoint(path) -> Checkpoint:
         if off != len(body):
             raise ValueError("array sizes do not add up to the file")
         ck = _assemble(path, header, arrays)
-    except (ValueError, KeyError, TypeError) as exc:
+    except (ValueError, KeyError, TypeError, ParameterError) as exc:  # an unknown track too
         raise CheckpointError(f"{path}: checkpoint is malformed ({exc})") from None
     return ck
 

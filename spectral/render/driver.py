@@ -144,7 +144,7 @@ class Bars:
         from tqdm import tqdm
 
         for i, t in enumerate(plan.tracks):
-            label = name if t.name == "whitted" else f"{name} ({t.name})"
+            label = name if t.name == plan.integrator else f"{name} ({t.name})"
             bar = tqdm(total=t.total_work, desc=f"render {label}", unit=t.what[:-1],
                        unit_scale=True, leave=False, smoothing=0.1)
             bar.update(progress.work_done(i))

@@ -21,7 +21,7 @@ from pathlib import Path
 from spectral.device import default_threads
 from spectral.errors import UserError
 from spectral.render.plan import RenderPlan, Unit
-from spectral.render.units import Job, Runner, UnitResult
+from spectral.render.units import Job, Runner, UnitResult, load_kernels
 from spectral.scene import LoadedScene
 
 _CACHE_SIZE = 2      # runners kept per worker process (the current render and one more)
@@ -155,16 +155,12 @@ def connect(scheduler: str | None = None, workers: int | None = None, *,
 def warm_kernels(plan: RenderPlan, device: str) -> None:
     """Load the plan's kernel modules here once before a LocalCluster starts: its workers
     share this machine's Warp kernel cache, and on a cold cache one compile here beats every
-    worker compiling the same module at once."""
-    from spectral.device.runtime import check_device, wp  # noqa: I001
+    worker compiling the same module at once. Each track's own kernels, as the registry
+    (:mod:`spectral.integrators`) names them, the same list a worker's runner loads."""
+    from spectral.device.runtime import check_device
 
     check_device(device)
-    for t in plan.tracks:
-        if t.photons:
-            from kernels.light_trace import trace_photons as kernel
-        else:
-            from kernels.whitted import render_whitted as kernel
-        wp.load_module(kernel.module, device=device)
+    load_kernels(plan, device)
 
 
 class DaskExecutor:

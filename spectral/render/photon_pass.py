@@ -40,14 +40,15 @@ class PhotonPass:
     """The kernels and the launch buffers (one set per worker thread) of sppm passes."""
 
     def __init__(self, wp, device: str, width: int, height: int, photons: int,
-                 radius_px: float):
-        from kernels import photon_map
+                 radius_px: float, kernels: tuple):
+        """``kernels``: the sppm track's (camera, photons) kernels, as the registry
+        (:data:`spectral.integrators.SPPM`) names and the runner has loaded them."""
+        from kernels import photon_map   # its VisiblePoint struct and photons per thread
 
         self.wp, self.device, self.k = wp, device, photon_map
+        self.camera_kernel, self.photon_kernel = kernels
         self.width, self.height, self.photons, self.radius_px = (width, height, photons,
                                                                  radius_px)
-        for kernel in (photon_map.sppm_camera, photon_map.sppm_photons):
-            wp.load_module(kernel.module, device=device)
 
     def buffers(self):
         wp, dev, n = self.wp, self.device, self.width * self.height
@@ -66,7 +67,7 @@ class PhotonPass:
         lam, pdf = wp.vec4(*map(float, lam)), wp.vec4(*map(float, pdf))
         radius = self.radius_px * radius_scale(index)
         n = self.width * self.height
-        wp.launch(k.sppm_camera, dim=n, device=dev,
+        wp.launch(self.camera_kernel, dim=n, device=dev,
                   inputs=[sc, cam, index, lam, pdf, radius, bufs["vps"],
                           bufs["points"], bufs["xyz"], bufs["rays"]])
         r = bufs["vps"].numpy()["radius"]
@@ -77,7 +78,8 @@ class PhotonPass:
         if r_max > 0.0:
             bufs["grid"].build(bufs["points"], r_max)
             first = index * self.photons
-            wp.launch(k.sppm_photons, dim=-(-self.photons // k.PHOTONS_PER_THREAD), device=dev,
+            wp.launch(self.photon_kernel, dim=-(-self.photons // k.PHOTONS_PER_THREAD),
+                      device=dev,
                       inputs=[sc, first, first + self.photons, self.photons, lam, pdf,
                               bufs["grid"].id, r_max, bufs["vps"], bufs["film"],
                               bufs["photon_rays"]])

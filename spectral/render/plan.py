@@ -1,8 +1,9 @@
 """What a render will do, decided before any kernel runs: its tracks, tiles, passes and units.
 
-A render is one or two **tracks**, each an independent estimate of the image:
+A render is one or more **tracks**, each an independent estimate of the image; which tracks
+an integrator has, and how each is cut, is declared in :mod:`spectral.integrators`:
 
-- a *camera* track (the Whitted or the path-tracing integrator): the image cut into tiles
+- a *camera* track (the Whitted or the path-tracing kernel): the image cut into tiles
   (its slots), the samples per pixel cut into passes (its steps); unit (tile k, pass p)
   renders samples [s0, s1) of tile k;
 - a *photon* track (light tracing): one slot, the whole image, and the photons cut into
@@ -21,24 +22,19 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from kernels.codes import PHOTONS_ALL, PHOTONS_CAUSTIC, PHOTONS_DELTA_CAUSTIC
-from spectral.errors import ParameterError
+from kernels.codes import PHOTONS_ALL
+from spectral import integrators
+from spectral.integrators import CAMERA, PHOTON, TrackKind, track_kind
 
 TILE = 32                  # tile side of a local render of a small image (pixels)
 LOCAL_TILES = (128, 64)    # larger sides a local render takes where the image has room
 PHOTON_BATCH = 1 << 16     # photons per unit of a photon track
 DISTRIBUTED_TILES = (64, 512)  # tile sides the automatic choice for Dask stays within
 
-INTEGRATORS = ("whitted", "light", "both", "path", "path+light", "sppm")
-CAMERA_TRACK = {"whitted": "whitted", "both": "whitted", "path": "path",
-                "path+light": "path"}       # the camera track of each integrator
-PHOTON_MODE = {"light": PHOTONS_ALL, "both": PHOTONS_CAUSTIC,
-               "path+light": PHOTONS_DELTA_CAUSTIC}  # the photon track's, where it has one
-
 
 def track_regions(name: str, width: int, height: int, tile: int):
     """The slots of a track: tiles for a camera track, the whole image otherwise."""
-    if name in ("light", "sppm"):
+    if track_kind(name).cut != CAMERA:
         return ((0, 0, width, height),)
     return tiles(width, height, tile)
 
@@ -110,7 +106,7 @@ def auto_tile(width: int, height: int, threads: int) -> int:
 class Track:
     """One estimate of the image: slots (image regions) × steps (sample or photon ranges)."""
 
-    name: str                                   # "whitted", "path", "light" or "sppm"
+    name: str                                   # a spectral.integrators.TRACKS name
     regions: tuple[tuple[int, int, int, int], ...]
     steps: tuple[tuple[int, int], ...]
     total: int                                  # samples per pixel, or photons
@@ -118,8 +114,12 @@ class Track:
     per_step: int = 0                           # sppm: photons per pass
 
     @property
+    def kind(self) -> TrackKind:
+        return track_kind(self.name)
+
+    @property
     def photons(self) -> bool:
-        return self.name == "light"
+        return self.kind.cut == PHOTON
 
     @property
     def what(self) -> str:
@@ -199,24 +199,24 @@ def camera_track(width: int, height: int, spp: int, tile: int,
 
 
 def photon_track(width: int, height: int, photons: int, mode: int = PHOTONS_ALL,
-                 batch: int = PHOTON_BATCH) -> Track:
-    return Track("light", ((0, 0, width, height),), batches(photons, batch), photons, mode)
+                 batch: int = PHOTON_BATCH, name: str = "light") -> Track:
+    return Track(name, ((0, 0, width, height),), batches(photons, batch), photons, mode)
 
 
 def make_plan(width: int, height: int, *, integrator: str, spp: int, photons: int, seed: int,
               tile: int, scene_hash: str, spp_per_pass: int | None = None,
               photon_batch: int = PHOTON_BATCH) -> RenderPlan:
-    """The plan of a render of ``integrator`` (one of :data:`INTEGRATORS`)."""
-    if integrator not in INTEGRATORS:
-        raise ParameterError("integrator", integrator, f"one of {', '.join(INTEGRATORS)}")
+    """The plan of a render of ``integrator`` (a :data:`spectral.integrators.NAMES` name):
+    its tracks, in the order the registry declares them."""
+    spec = integrators.integrator(integrator)
     tracks = []
-    if integrator in CAMERA_TRACK:
-        tracks.append(camera_track(width, height, spp, tile, spp_per_pass,
-                                   CAMERA_TRACK[integrator]))
-    if integrator in PHOTON_MODE:
-        tracks.append(photon_track(width, height, photons, PHOTON_MODE[integrator],
-                                   photon_batch))
-    if integrator == "sppm":
-        tracks.append(Track("sppm", ((0, 0, width, height),),
-                            tuple((p, p + 1) for p in range(spp)), spp, per_step=photons))
+    for kind in spec.tracks:
+        if kind.cut == CAMERA:
+            tracks.append(camera_track(width, height, spp, tile, spp_per_pass, kind.name))
+        elif kind.cut == PHOTON:
+            tracks.append(photon_track(width, height, photons, spec.photon_mode,
+                                       photon_batch, kind.name))
+        else:   # PASS: one whole-image pass of ``photons`` photons a step
+            tracks.append(Track(kind.name, ((0, 0, width, height),),
+                                tuple((p, p + 1) for p in range(spp)), spp, per_step=photons))
     return RenderPlan(width, height, seed, tile, integrator, tuple(tracks), scene_hash)

@@ -16,7 +16,9 @@ from typing import Callable
 
 import numpy as np
 
+from kernels.codes import PHOTONS_DELTA_CAUSTIC
 from spectral.errors import UserError
+from spectral.integrators import PASS
 from spectral.render.plan import RenderPlan, Unit
 from spectral.scene import LoadedScene
 
@@ -52,16 +54,17 @@ class UnitResult:
     triangles: int
 
 
-def _kernel(track: str):
-    """The kernel of a track: camera tracks by integrator, photon tracks by light tracing."""
-    if track == "light":
-        from kernels.light_trace import trace_photons
-        return trace_photons
-    if track == "path":
-        from kernels.path_trace import render_path
-        return render_path
-    from kernels.whitted import render_whitted
-    return render_whitted
+def load_kernels(plan: RenderPlan, device: str) -> list[tuple]:
+    """Each track's kernels, as the registry (:mod:`spectral.integrators`) names them, with
+    their modules loaded on ``device`` (compiled here on a cold cache)."""
+    from spectral.device.runtime import wp
+
+    out = []
+    for t in plan.tracks:
+        out.append(t.kind.load())
+        for kernel in out[-1]:
+            wp.load_module(kernel.module, device=device)
+    return out
 
 
 class Runner:
@@ -74,33 +77,35 @@ class Runner:
         self.job = job
         plan = job.plan
         check_device(job.device)
-        delta = plan.integrator == "path+light"
+        photon = next((t for t in plan.tracks if t.photons), None)
+        delta = photon is not None and photon.photon_mode == PHOTONS_DELTA_CAUSTIC
         self.packed = pack_scene(job.loaded, device=job.device, width=plan.width,
                                  height=plan.height, seed=plan.seed, delta_photons=delta)
-        if plan.track("light") is not None and self.packed.emitted_power <= 0.0:
+        if photon is not None and self.packed.emitted_power <= 0.0:
             what = ("a point, spot, directional or beam light (the path tracer finds the "
                     "area lights' light itself)" if delta else
                     "a light that emits photons (point, spot, area or beam; a directional "
                     "light only where the scene has bounded objects)")
             raise UserError(f"light tracing needs {what}", source=job.loaded.source,
                             field="lights")
-        self._kernels = [None if t.name == "sppm" else _kernel(t.name) for t in plan.tracks]
-        for kernel in self._kernels:
-            if kernel is not None:
-                wp.load_module(kernel.module, device=job.device)
+        self._kernels = load_kernels(plan, job.device)
         self._sppm = None
-        if plan.track("sppm") is not None:
-            if self.packed.emitted_power <= 0.0:
-                raise UserError("photon mapping needs a light that emits photons (point, "
-                                "spot, area, beam, or directional with bounded objects)",
-                                source=job.loaded.source, field="lights")
-            from spectral.render.photon_pass import PhotonPass
-            self._sppm = PhotonPass(wp, job.device, plan.width, plan.height,
-                                    plan.track("sppm").per_step,
-                                    job.loaded.model.render.photon_radius_px)
+        for t, kernels in zip(plan.tracks, self._kernels):
+            if t.kind.cut == PASS:
+                self._sppm = self._photon_pass(wp, t, kernels)
         self._local = threading.local()  # launch buffers, one set per worker thread
         self._wp = wp
         self._launch_camera = launch_camera
+
+    def _photon_pass(self, wp, track, kernels):
+        if self.packed.emitted_power <= 0.0:
+            raise UserError("photon mapping needs a light that emits photons (point, "
+                            "spot, area, beam, or directional with bounded objects)",
+                            source=self.job.loaded.source, field="lights")
+        from spectral.render.photon_pass import PhotonPass
+        plan = self.job.plan
+        return PhotonPass(wp, self.job.device, plan.width, plan.height, track.per_step,
+                          self.job.loaded.model.render.photon_radius_px, kernels)
 
     def _buffers(self, track: int) -> tuple:
         wp, dev, plan = self._wp, self.job.device, self.job.plan
@@ -109,7 +114,7 @@ class Runner:
             bufs = self._local.bufs = {}
         if track not in bufs:
             t = plan.tracks[track]
-            if t.name == "sppm":
+            if t.kind.cut == PASS:
                 bufs[track] = self._sppm.buffers()
             elif t.photons:
                 from kernels.light_trace import PHOTONS_PER_THREAD
@@ -130,7 +135,7 @@ class Runner:
         bufs = self._buffers(u.track)
         a, b = t.steps[u.step]
         t0 = time.perf_counter()
-        if t.name == "sppm":
+        if t.kind.cut == PASS:
             values, rays = self._sppm.run(sc, cam, plan.seed, u.step, bufs)
         elif t.photons:
             out, rays_buf = bufs
@@ -138,15 +143,15 @@ class Runner:
             rays_buf.zero_()
             from kernels.light_trace import PHOTONS_PER_THREAD
             threads = -(-(b - a) // PHOTONS_PER_THREAD)
-            wp.launch(self._kernels[u.track], dim=threads, device=dev,
+            wp.launch(self._kernels[u.track][0], dim=threads, device=dev,
                       inputs=[sc, cam, a, b, t.total, t.photon_mode, out, rays_buf])
             values = out.numpy().reshape(plan.height, plan.width, 3).copy()
             rays = int(rays_buf.numpy()[:threads].sum())
         else:
             out, rays_buf = bufs
             x, y, w, h = t.regions[u.slot]
-            self._launch_camera(self._kernels[u.track], dev, sc, cam, (x, y, w, h), a, b, out,
-                                rays_buf)
+            self._launch_camera(self._kernels[u.track][0], dev, sc, cam, (x, y, w, h), a, b,
+                                out, rays_buf)
             values = out.numpy()[:w * h].reshape(h, w, 3).copy()
             rays = int(rays_buf.numpy()[:w * h].sum())
         return UnitResult(u, values, rays, time.perf_counter() - t0, self.packed.n_triangles)

@@ -24,6 +24,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from spectral import integrators
 from spectral.scene.lights import (AreaLight, BeamLight, DirectionalLight, PointLight,
                                    SceneLight, SpotLight)
 from spectral.scene.materials import SPECTRUM_TEXT, Material, SpectrumSpec
@@ -122,13 +123,8 @@ class Render(Model):
         "(the rasterizer takes auto as 0).", unit="stops")
     tonemap: Literal["none", "reinhard"] = described(
         "none", "Display tone mapping: none, or Reinhard's XYZ·1/(1 + Y).")
-    integrator: Literal["whitted", "light", "both", "path", "path+light", "sppm"] = described(
-        "whitted", "Backward tracing from the eye (whitted), forward tracing from the lights "
-        "(light), their sum with each path counted once (both), path tracing with light "
-        "bouncing between all surfaces and no ambient term (path), or path tracing plus "
-        "the light tracer's caustics of point, spot and beam lights (path+light), or "
-        "progressive photon mapping, which also finds caustics seen in mirrors and through "
-        "glass (sppm: spp passes of photons photons each).")
+    integrator: Literal[integrators.NAMES] = described(
+        "whitted", f"How the image is estimated: {integrators.described()}.")
     filter: Literal["box", "gaussian"] = described(
         "gaussian", "Pixel filter: box (uniform over the pixel) or gaussian (σ = 0.5 px, cut "
         "at 1.5 px).")
@@ -155,8 +151,10 @@ class Render(Model):
         "at the d line (587.56 nm), so white light does not split.", eq="(10)")
     background: Background = described(Background(), "What escaping rays see.")
     photons: Annotated[int, Field(ge=0)] = described(
-        0, "Photons traced by light tracing (integrator light, both or path+light), or per "
-        "pass of photon mapping (sppm); 0: 8 per pixel.")
+        0, "Photons traced by light tracing (integrator "
+        f"{integrators.either(integrators.having(integrators.PHOTON))}), or per pass of "
+        f"photon mapping ({integrators.either(integrators.having(integrators.PASS))}); 0: 8 "
+        "per pixel.")
     photon_radius_px: Positive = described(
         2.0, "Photon mapping's gather radius in the first pass, in pixel widths at the "
         "visible point; it shrinks pass by pass (r_i² ∝ i^(α−1), α = 2/3).", unit="px")
