@@ -22,6 +22,7 @@ from spectral.output import (EXR_CHANNELS, FORMATS, OutputError, check_destinati
                              check_destinations, output_paths)
 from spectral.render import render
 from spectral.render.animation import render_animation
+from spectral.render.sweep import SWEEP_HELP
 from spectral.scene import load_scene
 
 DEFAULT_FOLDER = Path("out")   # not tracked (.gitignore); results/ holds the gallery's images
@@ -89,10 +90,10 @@ def _add(p: argparse.ArgumentParser) -> None:
                    help="worker processes of the LocalCluster (default: one per core)")
     g.add_argument("--frames", type=positive_int, default=None,
                    help="render an animation of N frames (with --sweep): numbered PNGs "
-                        "and a GIF beside the output")
+                        "and a GIF beside the output; --time is for the whole sequence, "
+                        "a signal stops it, --checkpoint writes one file a frame")
     g.add_argument("--sweep", default=None, metavar="SPEC",
-                   help="what changes per frame: camera-orbit:DEG | "
-                        "rotate:OBJINDEX:AXIS:DEG | wavelength:START:END[:LIGHT]")
+                   help=f"what changes per frame: {SWEEP_HELP}")
     g.add_argument("--checkpoint", nargs="?", const="", default=None, metavar="PATH",
                    help="write the film to PATH (default: the output with .ckpt) every "
                         "few seconds and when stopped")
@@ -162,22 +163,30 @@ def exit_status(signal_name: str | None) -> int:
 
 
 def _animation(args, scene, out: Path, report) -> int:
-    """--frames N --sweep SPEC (:mod:`spectral.render.animation`)."""
+    """--frames N --sweep SPEC (:mod:`spectral.render.animation`): every option means what
+    it means for a still, for the whole sequence; checkpoints are one per frame."""
     if not (args.frames and args.sweep):
         raise UserError("--frames N and --sweep SPEC go together")
+    ckpt = None
     if args.checkpoint is not None or args.resume:
-        raise UserError("--checkpoint/--resume apply to a still render, not to --frames")
-    if args.time_budget is not None:
-        raise UserError("--time applies to a still render, not to --frames")
+        ckpt = Path(args.checkpoint) if args.checkpoint else out.with_suffix(".ckpt")
+
     def shown(i, path):
         if not args.quiet:
             print(f"frame {i + 1}/{args.frames}: {path}", file=sys.stdout)
 
-    res = render_animation(scene, args.frames, args.sweep, out, spp=args.spp, size=args.size,
-                           seed=args.seed, threads=args.threads, device=args.device,
-                           progress=False, distributed=bool(args.distributed or args.scheduler),
+    res = render_animation(scene, args.frames, args.sweep, out, spp=args.spp,
+                           photons=args.photons, size=args.size, seed=args.seed,
+                           threads=args.threads, device=args.device, progress=not args.quiet,
+                           distributed=bool(args.distributed or args.scheduler),
                            scheduler=args.scheduler, workers=args.workers, on_frame=shown,
-                           integrator=args.integrator, exposure=args.exposure)
+                           integrator=args.integrator, exposure=args.exposure,
+                           time_budget=args.time_budget, checkpoint=ckpt, resume=args.resume)
+    args.abandoned = res.abandoned
+    if res.gif is None:
+        print(f"spectral render: interrupted by {res.signal} before any frame had samples: "
+              "nothing written", file=sys.stderr)
+        return exit_status(res.signal)
     extra = f", {res.mp4}" if res.mp4 else ""
     print(f"{res.gif}{extra}: {len(res.frames)} frames ({res.frames[0].name} ...), "
           f"{res.seconds:.2f} s, {res.rays:,} rays", file=report)

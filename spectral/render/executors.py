@@ -55,10 +55,12 @@ class ThreadExecutor:
         self._pool = None
 
     def start(self, job: Job) -> None:
-        """Pack the scene and load the kernels (here, once for every thread)."""
-        self.job = job
+        """Pack the scene and load the kernels (here, once for every thread). An animation
+        starts each frame's job in turn on the same pool, after the last one's units."""
         self.runner = Runner(job)
-        self._pool = cf.ThreadPoolExecutor(max_workers=self.workers)
+        self.job = job
+        if self._pool is None:
+            self._pool = cf.ThreadPoolExecutor(max_workers=self.workers)
 
     def _run(self, u: Unit) -> UnitResult:
         if self.job.hook is not None:
@@ -191,6 +193,8 @@ class DaskExecutor:
             return 1
 
     def start(self, job: Job) -> None:
+        """Start the LocalCluster on the first job; later jobs (an animation's frames) run
+        on the same cluster."""
         self.job = job
         if self.client is None:
             warm_kernels(job.plan, job.device)

@@ -135,3 +135,23 @@ def test_negative_vector_options_parse():
     events = json.loads(p.stdout)
     events = events.get("events", events) if isinstance(events, dict) else events
     assert [e["kind"] for e in events][:2] == ["refract", "refract"]
+
+
+def test_animation_time_budget_and_checkpoints_mean_what_they_mean_for_a_still(
+        tmp_path, capsys):
+    from spectral.cli import main
+
+    out = tmp_path / "a.png"
+    args = ["render", "whitted", "--frames", "2", "--sweep", "camera-orbit:90", "--size",
+            "24x16", "--spp", "4", "-o", str(out), "--quiet", "--checkpoint"]
+    assert main(args + ["--time", "1e-9"]) == 0, capsys.readouterr().err
+    spp = [json.loads((tmp_path / f"a_000{i}.json").read_text())["spp"] for i in (0, 1)]
+    assert spp == [1, 1]                           # the budget spent: first passes only
+    assert (tmp_path / "a_0000.ckpt").exists() and (tmp_path / "a_0001.ckpt").exists()
+    capsys.readouterr()
+    assert main(args) == 2                         # a fresh run would overwrite them
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "a_0000.ckpt" in err[0]
+    assert main(args + ["--resume"]) == 0, capsys.readouterr().err
+    spp = [json.loads((tmp_path / f"a_000{i}.json").read_text())["spp"] for i in (0, 1)]
+    assert spp == [4, 4]

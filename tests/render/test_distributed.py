@@ -88,6 +88,23 @@ def test_distributed_frames_equal_local_frames(client, tmp_path):
     for fa, fb in zip(a.frames, b.frames):
         assert np.array_equal(np.load(fa.with_suffix(".npy")), np.load(fb.with_suffix(".npy")))
     assert a.rays == b.rays
+    # each frame's units were the tasks, under the one driver
+    assert all(m["distributed"] and m["workers"] == 2 for m in b.frame_meta)
+
+
+def test_a_stop_after_the_first_frame_starts_no_other_frame_on_dask(client, tmp_path):
+    """Before: every frame was one task, submitted at once, so a Ctrl-C after frame 0 let
+    the others render at full quality. Now no unit of a later frame is ever submitted."""
+    from spectral.render.animation import render_animation
+    from spectral.render.driver import StopSignal
+
+    stop = StopSignal()
+    res = render_animation(SCENE, 3, "camera-orbit:90", tmp_path / "d.png", client=client,
+                           size=SIZE, spp=1, stop=stop,
+                           on_frame=lambda i, path: stop.request("SIGINT"))
+    assert res.interrupted and res.signal == "SIGINT"
+    assert [p.name for p in res.frames] == ["d_0000.png"]
+    assert not (tmp_path / "d_0001.png").exists() and not (tmp_path / "d_0002.png").exists()
 
 
 def test_cli_distributed_with_checkpoint_equals_local(reference, tmp_path, capsys):
