@@ -9,10 +9,11 @@ Public API (imported lazily, so ``import spectral`` is cheap and does not start 
 - :func:`trace_path`, :func:`trace_paths` — the events of single rays, for optics checks.
 
 Code map: the ground floor that every package may import (``errors``, ``limits``,
-``output``), ``physics`` (numpy reference optics, dispersion, glasses, spectra, colour),
-``scene`` (the model, loading, built-ins), ``geometry`` (camera, meshes, shapes), ``device``
-(Warp set-up, packing), ``render`` (plan, film, executors, the driver, checkpoints),
-``raster``, ``optics_bench``, ``bench``, ``cli``; the kernels are the ``kernels`` package.
+``output``, ``integrators``), ``physics`` (numpy reference optics, dispersion, glasses,
+spectra, colour), ``scene`` (the model, loading, built-ins), ``geometry`` (camera, meshes,
+shapes), ``device`` (Warp set-up, packing), ``render`` (checks, plan, frames, film,
+executors, the driver, checkpoints, animations), ``raster``, ``optics_bench``, ``bench``,
+``cli``; the kernels are the ``kernels`` package.
 """
 
 from __future__ import annotations

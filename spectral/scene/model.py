@@ -112,7 +112,12 @@ class Render(Model):
         0, "Random seed: the same seed gives the same image, whatever the threads or tiles.")
     max_depth: Annotated[int, Field(ge=0, le=64)] = described(
         8, "Most surface events along a path (restriction 7: stop at a depth); the point "
-        "reached after them still gets its direct light (0: direct light only).")
+        "reached after them still gets its direct light (0: direct light only). Whitted's "
+        f"tree is kept on a stack of {integrators.WHITTED.branch_stack} branches and needs "
+        "1 + (b − 1)·max_depth of them, b the most branches one event of the scene's "
+        "materials pushes (mirror, Fresnel reflection, transmission: 3 for a material with "
+        "kr and kt and the Fresnel split, 2 for clear glass): a deeper Whitted render is "
+        "refused before it starts.")
     min_contribution: NonNegative = described(
         1e-4, "A branch whose weight falls below this ends (restriction 7: stop at a "
         "contribution threshold).")
