@@ -88,24 +88,22 @@ class Runner:
                     "light only where the scene has bounded objects)")
             raise UserError(f"light tracing needs {what}", source=job.loaded.source,
                             field="lights")
+        passes = [i for i, t in enumerate(plan.tracks) if t.kind.cut == PASS]
+        if passes and self.packed.emitted_power <= 0.0:
+            raise UserError("photon mapping needs a light that emits photons (point, "
+                            "spot, area, beam, or directional with bounded objects)",
+                            source=job.loaded.source, field="lights")
         self._kernels = load_kernels(plan, job.device)
-        self._sppm = None
-        for t, kernels in zip(plan.tracks, self._kernels):
-            if t.kind.cut == PASS:
-                self._sppm = self._photon_pass(wp, t, kernels)
+        self._sppm = None     # the photon-mapping track's launcher (one such track at most)
+        if passes:
+            from spectral.render.photon_pass import PhotonPass
+            i = passes[0]
+            self._sppm = PhotonPass(wp, job.device, plan.width, plan.height,
+                                    plan.tracks[i].per_step,
+                                    job.loaded.model.render.photon_radius_px, self._kernels[i])
         self._local = threading.local()  # launch buffers, one set per worker thread
         self._wp = wp
         self._launch_camera = launch_camera
-
-    def _photon_pass(self, wp, track, kernels):
-        if self.packed.emitted_power <= 0.0:
-            raise UserError("photon mapping needs a light that emits photons (point, "
-                            "spot, area, beam, or directional with bounded objects)",
-                            source=self.job.loaded.source, field="lights")
-        from spectral.render.photon_pass import PhotonPass
-        plan = self.job.plan
-        return PhotonPass(wp, self.job.device, plan.width, plan.height, track.per_step,
-                          self.job.loaded.model.render.photon_radius_px, kernels)
 
     def _buffers(self, track: int) -> tuple:
         wp, dev, plan = self._wp, self.job.device, self.job.plan
